@@ -62,6 +62,7 @@ from typing import TYPE_CHECKING, Mapping, Sequence
 
 import numpy as np
 
+from . import kernels
 from .errors import HumanoidError, UnknownJointError
 from .skeleton import Site, Skeleton
 
@@ -282,7 +283,7 @@ def polygon_signed_distance(p, polygon) -> np.ndarray:
 
 
 def _hull_batch(pts: np.ndarray, active: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Convex hulls of small point sets, vectorised over frames.
+    """Convex hulls of small point sets, one per frame (compiled: :func:`humanoid.kernels.hulls`).
 
     ``pts (T, K, 2)``, ``active (T, K)`` bool. Returns ``order (T, K)`` (vertex
     indices counter-clockwise from the smallest x then z, padded with -1) and
@@ -292,42 +293,7 @@ def _hull_batch(pts: np.ndarray, active: np.ndarray) -> tuple[np.ndarray, np.nda
     forbids it), so each vertex has one outgoing edge. ``O(K³)`` per frame: for
     the few sole points of two feet.
     """
-    T, K, _ = pts.shape
-    idx = np.arange(K)
-    act = active.copy()
-    # Duplicates (within tolerance) of an earlier active point drop out.
-    dd = np.linalg.norm(pts[:, :, None, :] - pts[:, None, :, :], axis=-1)  # (T, K, K)
-    earlier = idx[None, :] < idx[:, None]  # [k, i]: i < k
-    dup = np.any((dd <= _GEOM_TOL) & earlier[None] & act[:, None, :], axis=-1)
-    act &= ~dup
-    e = pts[:, None, :, :] - pts[:, :, None, :]  # [t, i, j] = p_j - p_i (also p_k - p_i with k for j)
-    elen = np.linalg.norm(e, axis=-1)  # (T, K, K)
-    ej, ek = e[:, :, :, None, :], e[:, :, None, :, :]  # edge i → j against point k: [t, i, j, k]
-    cr = ej[..., 0] * ek[..., 1] - ej[..., 1] * ek[..., 0]
-    tol = _GEOM_TOL * elen[..., None]
-    proj = np.sum(ej * ek, axis=-1) / np.where(elen > 0, elen * elen, 1.0)[..., None]
-    between = (proj >= -1e-12) & (proj <= 1.0 + 1e-12)
-    ok = (cr > tol) | ((np.abs(cr) <= tol) & between) | ~act[:, None, None, :]
-    same_i = idx[:, None, None] == idx[None, None, :]  # k == i  -> (K, 1, K)
-    same_j = idx[None, :, None] == idx[None, None, :]  # k == j  -> (1, K, K)
-    ok |= same_i[None] | same_j[None]
-    valid = np.all(ok, axis=-1) & act[:, :, None] & act[:, None, :] & (idx[:, None] != idx[None, :])[None]
-    has_out = np.any(valid, axis=-1)
-    single = act.sum(axis=-1) == 1
-    is_vertex = has_out | (single[:, None] & act)
-    count = is_vertex.sum(axis=-1)
-    nxt = np.argmax(valid, axis=-1)  # (T, K)
-    x = np.where(is_vertex, pts[..., 0], np.inf)
-    xmin = x.min(axis=-1, keepdims=True)
-    z = np.where(is_vertex & (x == xmin), pts[..., 1], np.inf)
-    start = np.argmin(z, axis=-1)
-    order = np.full((T, K), -1, dtype=np.int64)
-    cur = start
-    rows = np.arange(T)
-    for step in range(K):  # a loop over the sole points, not the frames
-        order[:, step] = np.where(step < count, cur, -1)
-        cur = nxt[rows, cur]
-    return order, count
+    return kernels.hulls(pts, active, _GEOM_TOL)
 
 
 def _signed_distance_batch(p: np.ndarray, verts: np.ndarray, count: np.ndarray) -> np.ndarray:
@@ -1235,13 +1201,10 @@ class SupportPolygons:
         return _signed_distance_batch(p, self.vertices, self.count)
 
 
-_HULL_BLOCK = 1024  # frames per block of the O(K³) hull kernel: bounded memory on long clips
 
 
 def _polygons_from(xz: np.ndarray, contact: np.ndarray) -> SupportPolygons:
-    blocks = [_hull_batch(xz[a : a + _HULL_BLOCK], contact[a : a + _HULL_BLOCK]) for a in range(0, len(xz), _HULL_BLOCK)]
-    order = np.concatenate([b[0] for b in blocks]) if blocks else np.zeros((0, xz.shape[1]), np.int64)
-    count = np.concatenate([b[1] for b in blocks]) if blocks else np.zeros(0, np.int64)
+    order, count = _hull_batch(xz, contact)
     verts = np.take_along_axis(xz, np.maximum(order, 0)[..., None], axis=1)
     verts = np.where((order >= 0)[..., None], verts, np.nan)
     verts.setflags(write=False)
@@ -1843,6 +1806,10 @@ def gait_figures(
         hs = d["hs"]
         to = fe[fe < T - 1]
         hs_all[foot], to_all[foot] = hs, to
+        # intervals with both feet on the ground: this foot's contact runs against the other's
+        os_, oe = ev.feet[[o for o in ev.feet if o != foot][0]]["runs"]
+        lo_b, hi_b = np.maximum.outer(t[fs], t[os_]), np.minimum.outer(t[fe], t[oe])
+        both = (lo_b[hi_b > lo_b], hi_b[hi_b > lo_b])
         samples["knee_at_heel_strike"] += list(knee[hs])
         samples["hip_at_heel_strike"] += list(hip[hs])
         samples["knee_at_toe_off"] += list(knee[to])
@@ -1878,15 +1845,8 @@ def gait_figures(
                 lat = com[cyc, 0] * dirc[1] - com[cyc, 2] * dirc[0]
                 samples["com_lateral_excursion"].append(float(np.ptp(_chord_detrend(lat, t[cyc])) * 100))
             # double support: both feet on the ground, as closed time intervals [first, last]
-            other = [o for o in ev.feet if o != foot][0]
-            os_, oe = ev.feet[other]["runs"]
-            ds = 0.0
-            for ms, me in zip(fs, fe):
-                for q0, q1 in zip(os_, oe):
-                    lo_t = max(t[ms], t[q0], t[a])
-                    hi_t = min(t[me], t[q1], t[b])
-                    ds += max(0.0, hi_t - lo_t)
-            samples["double_support_fraction"].append(100.0 * ds / dur_c)
+            ds = np.maximum(np.minimum(both[1], t[b]) - np.maximum(both[0], t[a]), 0.0).sum()
+            samples["double_support_fraction"].append(100.0 * float(ds) / dur_c)
         # swings: from each toe off to the next first contact of this foot
         members = d["members"]
         non_heel = [m for m in members if "heel" not in sites[m].lower() and m != d["heel"]] or members

@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import quat
+from . import kernels, quat
 from .errors import SkeletonError, UnknownJointError
 
 __all__ = ["Site", "Skeleton"]
@@ -184,11 +184,6 @@ class Skeleton:
             site_names.add(s.name)
         set_(self, "sites", sites)
         set_(self, "meta", dict(self.meta))
-        depth = np.zeros(J, dtype=np.int64)
-        for j in range(1, J):
-            depth[j] = depth[parents[j]] + 1
-        levels = tuple(_frozen(np.flatnonzero(depth == d), np.int64) for d in range(1, int(depth.max()) + 1))
-        set_(self, "_levels", levels)
         set_(self, "_index", seen)
 
     @classmethod
@@ -387,19 +382,9 @@ class Skeleton:
             root = np.asarray(root_translation, dtype=np.float64)
             if root.shape != lead + (3,):
                 raise ValueError(f"root_translation must have shape {lead + (3,)}, got {root.shape}")
-        # joint-major work arrays: each depth level gathers whole (frames, 4) slabs
-        lr = np.moveaxis(local_rot, -2, 0)
-        world_rot = np.empty(lr.shape)
-        world_pos = np.empty(lr.shape[:-1] + (3,))
-        world_rot[0] = lr[0]
-        world_pos[0] = root
-        extra = (None,) * len(lead)
-        for idx in self._levels:
-            par = self.parents[idx]
-            pr = world_rot[par]
-            world_rot[idx] = quat.mul(pr, lr[idx])
-            world_pos[idx] = world_pos[par] + quat.rotate(pr, self.rest_translation[idx][(slice(None),) + extra])
-        return np.moveaxis(world_rot, 0, -2), np.moveaxis(world_pos, 0, -2)
+        N = int(np.prod(lead, dtype=np.int64))
+        wr, wp = kernels.fk(local_rot.reshape(N, J, 4), root.reshape(N, 3), self.parents, self.rest_translation)
+        return wr.reshape(lead + (J, 4)), wp.reshape(lead + (J, 3))
 
     def fk_joint(self, local_rot, root_translation, joint: str | int) -> tuple[np.ndarray, np.ndarray]:
         """World rotation ``(..., 4)`` and position ``(..., 3)`` of one joint, composing only its chain
@@ -417,7 +402,22 @@ class Skeleton:
         """World positions ``(..., N, 3)`` of points given in joint frames (``joints (N,)``, ``offsets (N, 3)``)."""
         joints = np.asarray(joints, dtype=np.int64)
         offsets = np.asarray(offsets, dtype=np.float64)
-        return world_pos[..., joints, :] + quat.rotate(world_rot[..., joints, :], offsets)
+        world_rot, world_pos = np.asarray(world_rot, dtype=np.float64), np.asarray(world_pos, dtype=np.float64)
+        J = world_pos.shape[-2] if world_pos.ndim >= 2 else 0
+        if (
+            joints.ndim != 1
+            or offsets.shape != joints.shape + (3,)
+            or world_rot.shape[:-1] != world_pos.shape[:-1]
+            or world_rot.shape[-1:] != (4,)
+            or world_pos.shape[-1:] != (3,)
+            or (joints.size and (joints.min() < 0 or joints.max() >= J))
+        ):
+            # anything unusual takes the general (broadcasting, index-checking) numpy path
+            return world_pos[..., joints, :] + quat.rotate(world_rot[..., joints, :], offsets)
+        lead = world_pos.shape[:-2]
+        N = int(np.prod(lead, dtype=np.int64))
+        out = kernels.points(world_rot.reshape(N, J, 4), world_pos.reshape(N, J, 3), joints, offsets)
+        return out.reshape(lead + (joints.size, 3))
 
     def site_positions(self, world_rot, world_pos, sites=None) -> np.ndarray:
         """World positions ``(..., N, 3)`` of sites (Site objects or names; all sites if None)."""
@@ -428,7 +428,7 @@ class Skeleton:
 
     def segment_com_positions(self, world_rot, world_pos) -> np.ndarray:
         """World positions ``(..., J, 3)`` of every segment's centre of mass."""
-        return world_pos + quat.rotate(world_rot, self.com)
+        return self.to_world(world_rot, world_pos, np.arange(self.num_joints), self.com)
 
     def center_of_mass(self, world_rot, world_pos) -> np.ndarray:
         """Whole-body centre of mass ``(..., 3)`` from the segment masses."""

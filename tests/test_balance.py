@@ -224,10 +224,8 @@ def test_signed_distance_point_and_segment_polygons():
         polygon_signed_distance([0.0, 0.0], np.zeros((0, 2)))
 
 
-@pytest.mark.parametrize("block", [1024, 7])
-def test_per_frame_support_polygons_equal_the_single_polygon_functions(monkeypatch, block):
+def test_per_frame_support_polygons_equal_the_single_polygon_functions():
     """Eight sole points moving at random, random contact sets: batch hull and distance = frame by frame."""
-    monkeypatch.setattr(B, "_HULL_BLOCK", block)  # also through the blocked path
     rng = np.random.default_rng(2)
     K, T = 8, 200
     rows = [dict(name="root", parent=None, translation=[0, 0, 0], mass=1.0)]

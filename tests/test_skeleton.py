@@ -159,6 +159,26 @@ def test_limit_excess():
     np.testing.assert_allclose(s.limit_excess(hyper)[1], [0.2, 0.0, 0.0], atol=1e-12)
 
 
+def test_fk_and_sites_on_the_branching_rig_any_leading_shape():
+    """The compiled FK on the 71-joint tree, frames in a (2, 3) batch, against scipy matrices."""
+    import rigs
+
+    s = rigs.load("default")
+    rng = np.random.default_rng(3)
+    local = quat.normalize(rng.normal(size=(2, 3, s.num_joints, 4)))
+    root = rng.normal(size=(2, 3, 3))
+    world_rot, world_pos = s.fk(local, root)
+    sites = s.site_positions(world_rot, world_pos)
+    assert world_rot.shape == (2, 3, s.num_joints, 4) and sites.shape == (2, 3, len(s.sites), 3)
+    for a in range(2):
+        for b in range(3):
+            ref = _hand_fk(s, local[a, b], root[a, b])
+            np.testing.assert_allclose(world_pos[a, b], ref[:, :3, 3], atol=1e-12)
+            np.testing.assert_allclose(quat.to_matrix(world_rot[a, b]), ref[:, :3, :3], atol=1e-12)
+            want = [ref[x.joint, :3, :3] @ x.offset + ref[x.joint, :3, 3] for x in s.sites]
+            np.testing.assert_allclose(sites[a, b], want, atol=1e-12)
+
+
 def test_fk_shape_errors():
     s = _arm()
     with pytest.raises(ValueError, match=r"local_rot must have shape \(\.\.\., 6, 4\)"):
