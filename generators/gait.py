@@ -36,7 +36,7 @@ import numpy as np
 from humanoid import quat
 from humanoid.skeleton import Skeleton
 
-__all__ = ["FootModel", "Stance", "FootTrack", "foot_model", "FootPose"]
+__all__ = ["FootModel", "Stance", "FootTrack", "foot_model", "FootPose", "lift_bumps"]
 
 FOOT_FLAT_AT = 0.08 / 0.60  # of the stance
 _STEP_UP = 0.02  # metres: a height change above this is a stair, not uneven ground
@@ -49,6 +49,12 @@ _BUMPS = ((3, 7), (5, 4))
 def _bump(tau, a: int, b: int):
     peak = a / (a + b)
     return tau**a * (1 - tau) ** b / (peak**a * (1 - peak) ** b)
+
+
+def lift_bumps(tau) -> np.ndarray:
+    """The early and mid-swing lift shapes at swing phases ``tau``, ``(2, ...)``: the ankle
+    rises by ``lift[k] @ lift_bumps(tau)`` over swing ``k``."""
+    return np.stack([_bump(tau, a, b) for a, b in _BUMPS])
 
 
 def _ry(h) -> np.ndarray:
@@ -325,8 +331,7 @@ class FootTrack:
             tv = np.where(up, np.clip(tau / 0.7, 0, 1), np.clip((tau - 0.3) / 0.7, 0, 1))
             sv = 10 * tv**3 - 15 * tv**4 + 6 * tv**5
             pos[:, 1] += np.where(stair, rise * (sv - h5[:, 0]), 0.0)
-        for (a_exp, b_exp), h in zip(_BUMPS, self.lift[a].T):
-            pos[:, 1] += h * _bump(tau, a_exp, b_exp)
+        pos[:, 1] += np.sum(self.lift[a].T * lift_bumps(tau), axis=0)
         # pitch: Hermite through (0: toe-off pitch, its rate) → (0.5: level) → (1: heel-strike pitch, its rate)
         # (before a step up the foot keeps its toe-off pitch until it has risen, so the toes
         # do not swing forward into the riser; the roll there ends at rest, so no rate is lost)

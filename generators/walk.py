@@ -234,7 +234,7 @@ def generate_walk(plan, skeleton: Skeleton, options: WalkOptions | None = None) 
     com_offset = np.broadcast_to((body.rest_com - body.rest_world_pos[0])[[0, 2]], (T, 2))
     root_xz = com_xz - com_offset
     diagnostics: dict = {}
-    from humanoid.balance import zmp_multibody
+    from humanoid.balance import zmp_of_points
 
     def build(root_xz, tracks, poses, tune=False):
         root_y = _root_height(body, poses, signals, root_xz, fps)
@@ -244,32 +244,38 @@ def generate_walk(plan, skeleton: Skeleton, options: WalkOptions | None = None) 
             root_y = _root_height(body, poses, signals, root_xz, fps)
         root = np.column_stack((root_xz[:, 0], root_y, root_xz[:, 1]))
         local = _pose(body, signals, poses, root)
-        return Clip(skeleton, t, root, local, fps), tracks, poses
+        seg = skeleton.segment_com_positions(*skeleton.fk(local, root))
+        return (root, local), seg, tracks, poses
+
+    def com(seg):
+        return np.einsum("tjk,j->tk", seg, skeleton.mass) / skeleton.total_mass
 
     # 1. the body's CoM onto the planned CoM (the offset between pelvis and CoM depends on the pose)
     for it in range(3):
-        clip_plan, tracks, poses = build(root_xz, tracks, poses, tune=(it == 2))
+        planned, seg, tracks, poses = build(root_xz, tracks, poses, tune=(it == 2))
         if it < 2:
-            root_xz = root_xz + (com_xz - clip_plan.center_of_mass()[:, [0, 2]])
+            root_xz = root_xz + (com_xz - com(seg)[:, [0, 2]])
     # 2. dynamics filter: the multi-body ZMP's departure from the model's is fed back through the
-    #    preview servo into the pelvis path (Kajita et al. 2003); the best pass is kept
+    #    preview servo into the pelvis path (Kajita et al. 2003); the best pass is kept. The
+    #    keys and their sampling come after: the contact pass puts the legs back exactly where
+    #    the planned pose has them, so the sampled clip's ZMP is the planned pose's.
     lead = int(opts.preview * fps)
     best = None
     for it in range(opts.dynamics_passes):
         if it:
-            clip_plan, tracks, poses = build(root_xz, tracks, poses, tune=(it == 2))
-        clip, keys, root_keys, key_drift = _sample_keys(body, clip_plan, tracks, poses, opts)
-        err = zmp_multibody(skeleton, clip, g=g, ground_height=support_height) - p_model
+            planned, seg, tracks, poses = build(root_xz, tracks, poses, tune=(it == 2))
+        err = zmp_of_points(t, seg, skeleton.mass, g=g, ground_height=support_height) - p_model
         score = float(np.max(np.linalg.norm(err, axis=-1)))
         diagnostics[f"zmp_error_pass_{it + 1}_m"] = score
         if best is None or score < best[0]:
-            best = (score, clip, keys, root_keys, key_drift, tracks)
+            best = (score, planned, tracks, poses)
         elif score > 1.5 * best[0]:
             break  # diverging: keep the best pass
         padded = np.vstack((np.repeat(err[:1], lead, 0), err, np.repeat(err[-1:], lead, 0)))
         dc, _, _, _ = preview_control(padded, 1 / fps, z_c, g, preview=opts.preview)
         root_xz = root_xz - dc[lead : lead + T]
-    _, clip, keys, root_keys, key_drift, tracks = best
+    _, (root, local), tracks, poses = best
+    clip, keys, root_keys, key_drift = _sample_keys(body, t, root, local, tracks, poses, opts)
     diagnostics.update(key_drift)
     diagnostics["keys"] = int(keys[0].size)
     diagnostics["z_c_m"] = z_c
@@ -522,9 +528,14 @@ def _tune_lift(body: _Body, tracks, t, signals, root_xz, root_y, opts: WalkOptio
     ``target_toe_clearance`` under the body, then the early one gives the target peak knee
     flexion while keeping the early toe clearance above ``min_toe_clearance``.
 
-    Each is found by sampling a few heights over all swings of a foot at once and
-    interpolating (the clearance is piecewise linear and the knee peak monotonic in them).
+    A lift only raises the ankle (``lift · bump(τ)``, the foot's rotation unchanged), so
+    each foot is evaluated once and every candidate height is that pose shifted up: the
+    sole clearances move with the shift, the knee follows from the hip–ankle distance.
+    A few heights are tried for all swings of a foot at once and interpolated (the
+    clearance is piecewise linear and the knee peak monotonic in them).
     """
+    from .gait import lift_bumps
+
     _, _, hip_off = _hip_offsets(body, signals)
     new = {}
     for side, tr in tracks.items():
@@ -538,40 +549,48 @@ def _tune_lift(body: _Body, tracks, t, signals, root_xz, root_y, opts: WalkOptio
             in_swing |= (t > a) & (t < b)
         ts = t[in_swing]
         hip = (np.column_stack((root_xz[:, 0], root_y, root_xz[:, 1])) + hip_off[side])[in_swing]
-        sel = [(ts > a) & (ts < b) for a, b in swings]
+        pose = tr.with_lift(np.zeros_like(tr.lift)).evaluate(ts)
+        bumps = lift_bumps(np.nan_to_num(pose.swing_phase))  # (2, n): early, mid
+        d_xz2 = np.sum((hip - pose.ankle_pos)[:, [0, 2]] ** 2, -1)
+        d_y = hip[:, 1] - pose.ankle_pos[:, 1]
+        low0 = _sole_clearance(body, side, pose, ground, heel=False)
+        heel0 = _sole_clearance(body, side, pose, ground, heel=True)
+        ph = np.nan_to_num(pose.swing_phase)
+        # each swing's frames are one run of ``ts``; windows of its phase, as masks
+        k_of = np.searchsorted(np.array([a for a, _ in swings]), ts, side="right") - 1
+        has = np.bincount(k_of, minlength=len(swings)) > 0
+        starts = np.searchsorted(k_of, np.flatnonzero(has))
+        windows = ((ph >= 0.1) & (ph < 0.4), (ph >= 0.4) & (ph <= 0.9), (ph >= 0.25) & (ph <= 0.85))
 
-        def measure(lifts):
-            pose = tr.with_lift(lifts).evaluate(ts)
-            d = np.linalg.norm(hip - pose.ankle_pos, axis=-1)
-            cosk = np.clip((m.thigh**2 + m.shank**2 - d * d) / (2 * m.thigh * m.shank), -1, 1)
-            knee = np.pi - np.arccos(cosk)
-            low = _sole_clearance(body, side, pose, ground, heel=False)
-            heel = _sole_clearance(body, side, pose, ground, heel=True)
-            ph = np.nan_to_num(pose.swing_phase)
+        def measure(early, mid):
+            """(swings, 4): peak knee flexion, lowest toe clearance early and mid swing, lowest heel mid swing."""
+            shift = early[k_of] * bumps[0] + mid[k_of] * bumps[1]
+            d2 = d_xz2 + (d_y - shift) ** 2
+            cosk = np.clip((m.thigh**2 + m.shank**2 - d2) / (2 * m.thigh * m.shank), -1, 1)
+            per_frame = (
+                np.pi - np.arccos(cosk),
+                np.where(windows[0], low0 + shift, np.inf),
+                np.where(windows[1], low0 + shift, np.inf),
+                np.where(windows[2], heel0 + shift, np.inf),
+            )
             out = np.zeros((len(swings), 4))
-            for k, sk in enumerate(sel):
-                early = sk & (ph >= 0.1) & (ph < 0.4)
-                mid = sk & (ph >= 0.4) & (ph <= 0.9)
-                heel_mid = sk & (ph >= 0.25) & (ph <= 0.85)
-                out[k] = (
-                    knee[sk].max() if np.any(sk) else 0.0,
-                    low[early].min() if np.any(early) else np.inf,
-                    low[mid].min() if np.any(mid) else np.inf,
-                    heel[heel_mid].min() if np.any(heel_mid) else np.inf,
-                )
+            out[:, 1:] = np.inf
+            for c, (v, op) in enumerate(zip(per_frame, (np.maximum, np.minimum, np.minimum, np.minimum))):
+                out[has, c] = op.reduceat(v, starts)
             return out
 
-        lifts = np.zeros((len(swings), 2))
+        n = len(swings)
+        lifts = np.zeros((n, 2))
         mids = np.linspace(-0.10, 0.30, 9)
-        table = np.stack([measure(np.column_stack((lifts[:, 0], np.full(len(swings), h)))) for h in mids])
-        for k in range(len(swings)):
+        table = np.stack([measure(lifts[:, 0], np.full(n, h)) for h in mids])
+        for k in range(n):
             lifts[k, 1] = max(
                 np.interp(opts.target_toe_clearance, table[:, k, 2], mids),
                 np.interp(opts.min_toe_clearance / 2, table[:, k, 3], mids),  # the heel, too, stays clear
             )
         earlies = np.linspace(-0.08, 0.24, 9)
-        res = np.stack([measure(np.column_stack((np.full(len(swings), h), lifts[:, 1]))) for h in earlies])
-        for k in range(len(swings)):
+        res = np.stack([measure(np.full(n, h), lifts[:, 1]) for h in earlies])
+        for k in range(n):
             peak, clear = res[:, k, 0], res[:, k, 1]
             h_knee = float(np.interp(opts.knee_peak_swing, peak, earlies)) if peak[-1] > peak[0] else 0.0
             need = opts.min_toe_clearance
@@ -650,10 +669,10 @@ def _legs(body: _Body, local, root, poses):
 
 
 # ---------------------------------------------------------------------- keys and sampling
-def _sample_keys(body: _Body, clip_plan: Clip, tracks, poses, opts: WalkOptions):
+def _sample_keys(body: _Body, t, root_plan, local_plan, tracks, poses, opts: WalkOptions):
     """Keys from the planned pose, sampled back to frames with squad / Hermite, then the contact pass."""
-    t = clip_plan.times
     T = t.size
+    fps = float(opts.fps)
     step = int(opts.key_interval)
     frames = set(range(0, T, step)) | {T - 1}
     # a key at every gait event: heel strike, foot flat, heel off, toe off
@@ -661,28 +680,26 @@ def _sample_keys(body: _Body, clip_plan: Clip, tracks, poses, opts: WalkOptions)
         for st in tr.stances:
             for te in (st.t_on, st.t_flat, st.t_heel_off, st.t_off):
                 if t[0] <= te <= t[-1]:
-                    frames.add(int(round((te - t[0]) * clip_plan.fps)))
+                    frames.add(int(round((te - t[0]) * fps)))
     idx = np.array(sorted(frames))
     kt = t[idx]
-    key_rots = clip_plan.local_rot[idx]
-    key_root = clip_plan.root_translation[idx]
+    key_rots = local_plan[idx]
+    key_root = root_plan[idx]
     local = interp.squad(kt, key_rots, t, clamp=True)
     root = interp.hermite(kt, key_root, t, clamp=True)
-    keyed = Clip(body.skel, t, root, local, clip_plan.fps)
-    drift = _stance_error(body, keyed, poses)
-    root_dev = float(np.max(np.linalg.norm(root - clip_plan.root_translation, axis=-1)))
+    drift = _stance_error(body, root, local, poses)
+    root_dev = float(np.max(np.linalg.norm(root - root_plan, axis=-1)))
     # Contact pass: the pelvis back on its planned path (near-straight knees turn
     # sub-millimetre pelvis errors into degrees) and the legs re-solved on every frame.
-    root = clip_plan.root_translation
     local = np.array(local)
-    _legs(body, local, root, poses)
-    clip = Clip(body.skel, t, root, local, clip_plan.fps)
+    _legs(body, local, root_plan, poses)
+    clip = Clip(body.skel, t, root_plan, local, fps)
     return clip, (kt, key_rots), (kt, key_root), {"keys_only_ankle_error_max_m": drift, "keys_only_root_error_max_m": root_dev}
 
 
-def _stance_error(body: _Body, clip: Clip, poses) -> float:
+def _stance_error(body: _Body, root, local, poses) -> float:
     """How far the keys alone put the ankles from their targets while the foot is planted (metres)."""
-    _, world_pos = clip.world()
+    _, world_pos = body.skel.fk(local, root)
     worst = 0.0
     for side, pose in poses.items():
         m = body.feet[side]

@@ -83,6 +83,7 @@ __all__ = [
     # balance
     "com_trajectory",
     "zmp_multibody",
+    "zmp_of_points",
     "zmp_cart_table",
     "SupportPolygons",
     "support_polygons",
@@ -1127,10 +1128,15 @@ def zmp_multibody(skeleton: Skeleton, clip: "Clip", *, g: float = G, ground_heig
     t = _times(clip)
     if skeleton.total_mass <= 0:
         raise HumanoidError(f"skeleton {skeleton.name!r} has no segment masses; cannot compute a ZMP")
-    world_rot, world_pos = _world(skeleton, clip)
-    seg = skeleton.segment_com_positions(world_rot, world_pos)  # (T, J, 3)
+    seg = skeleton.segment_com_positions(*_world(skeleton, clip))  # (T, J, 3)
+    return zmp_of_points(t, seg, skeleton.mass, g=g, ground_height=ground_height)
+
+
+def zmp_of_points(t, seg, m, *, g: float = G, ground_height=0.0) -> np.ndarray:
+    """The point-mass ZMP of :func:`zmp_multibody` from the masses' paths: times ``(T,)``,
+    positions ``seg (T, J, 3)``, masses ``m (J,)``; ``(T, 2)`` ``(x, z)``."""
+    t = np.asarray(t, dtype=np.float64)
     acc = _second_derivative(t, seg)
-    m = skeleton.mass
     gh = np.broadcast_to(np.asarray(ground_height, dtype=np.float64), (t.size,))
     hgt = seg[..., 1] - gh[:, None]
     w = m * (g + acc[..., 1])  # (T, J)
