@@ -236,6 +236,13 @@ def generate_walk(plan, skeleton: Skeleton, options: WalkOptions | None = None) 
     diagnostics: dict = {}
     from humanoid.balance import zmp_of_points
 
+    # The upper body follows from the style signals alone: posed once, keyed, and sampled from
+    # its keys, so every pass below measures the very upper body the clip will have.
+    key_idx = _key_frames(t, tracks, opts)
+    kt = t[key_idx]
+    upper_keys = _upper_body(body, signals)[key_idx]
+    upper = interp.squad(kt, upper_keys, t, clamp=True)
+
     def build(root_xz, tracks, poses, tune=False):
         root_y = _root_height(body, poses, signals, root_xz, fps)
         if tune:
@@ -243,7 +250,7 @@ def generate_walk(plan, skeleton: Skeleton, options: WalkOptions | None = None) 
             poses = {s: tracks[s].evaluate(t) for s in tracks}
             root_y = _root_height(body, poses, signals, root_xz, fps)
         root = np.column_stack((root_xz[:, 0], root_y, root_xz[:, 1]))
-        local = _pose(body, signals, poses, root)
+        local = _pose(body, upper, poses, root)
         seg = skeleton.segment_com_positions(*skeleton.fk(local, root))
         return (root, local), seg, tracks, poses
 
@@ -256,9 +263,9 @@ def generate_walk(plan, skeleton: Skeleton, options: WalkOptions | None = None) 
         if it < 2:
             root_xz = root_xz + (com_xz - com(seg)[:, [0, 2]])
     # 2. dynamics filter: the multi-body ZMP's departure from the model's is fed back through the
-    #    preview servo into the pelvis path (Kajita et al. 2003); the best pass is kept. The
-    #    keys and their sampling come after: the contact pass puts the legs back exactly where
-    #    the planned pose has them, so the sampled clip's ZMP is the planned pose's.
+    #    preview servo into the pelvis path (Kajita et al. 2003); the best pass is kept. Its
+    #    pose is the clip: the sampled upper body, and the legs solved on every frame (the
+    #    contact pass) for the pelvis path.
     lead = int(opts.preview * fps)
     best = None
     for it in range(opts.dynamics_passes):
@@ -275,9 +282,11 @@ def generate_walk(plan, skeleton: Skeleton, options: WalkOptions | None = None) 
         dc, _, _, _ = preview_control(padded, 1 / fps, z_c, g, preview=opts.preview)
         root_xz = root_xz - dc[lead : lead + T]
     _, (root, local), tracks, poses = best
-    clip, keys, root_keys, key_drift = _sample_keys(body, t, root, local, tracks, poses, opts)
-    diagnostics.update(key_drift)
-    diagnostics["keys"] = int(keys[0].size)
+    clip = Clip(skeleton, t, root, local, fps)
+    keys = (kt, local[key_idx])
+    root_keys = (kt, root[key_idx])
+    diagnostics.update(_keys_only_errors(body, t, keys, root_keys, root, poses))
+    diagnostics["keys"] = int(kt.size)
     diagnostics["z_c_m"] = z_c
     return WalkResult(clip, keys, root_keys, contacts, ground, p_ref_frames, tracks, diagnostics)
 
@@ -614,10 +623,12 @@ def _sole_clearance(body: _Body, side: str, pose, ground, *, heel: bool) -> np.n
 
 
 # ---------------------------------------------------------------------- the full-body pose
-def _pose(body: _Body, signals, poses, root):
-    """Local rotations ``(T, J, 4)`` for a root path and foot poses; legs by analytic IK."""
+def _upper_body(body: _Body, signals) -> np.ndarray:
+    """Local rotations ``(T, J, 4)`` of everything but the legs (at rest): root and pelvis,
+    spine, arms, fingers and head. They follow from the style signals alone, not from where
+    the pelvis is, so the generator poses them once and re-solves only the legs per pass."""
     skel = body.skel
-    T = root.shape[0]
+    T = signals["s"].shape[0]
     J = skel.num_joints
     local = np.empty((T, J, 4))
     local[:] = skel.rest_rotation
@@ -641,11 +652,16 @@ def _pose(body: _Body, signals, poses, root):
         local[:, body.elbow[side]] = _axis_rot(0, -np.maximum(elbow, 0.0))
         for j in body.fingers[side]:
             local[:, j] = _axis_rot(2, np.full(T, -sign * opts.finger_curl))
-    # legs
-    _legs(body, local, root, poses)
     # head: level and facing the direction of travel, whatever the trunk does
-    neck_rot, _ = skel.fk_joint(local, root, skel.parents[body.head])
+    neck_rot, _ = skel.fk_joint(local, np.zeros((T, 3)), skel.parents[body.head])
     local[:, body.head] = quat.mul(quat.conj(neck_rot), _ry(signals["heading"]))
+    return local
+
+
+def _pose(body: _Body, upper: np.ndarray, poses, root) -> np.ndarray:
+    """Local rotations ``(T, J, 4)`` for a root path and foot poses: the upper body's, legs by analytic IK."""
+    local = upper.copy()
+    _legs(body, local, root, poses)
     return local
 
 
@@ -669,32 +685,31 @@ def _legs(body: _Body, local, root, poses):
 
 
 # ---------------------------------------------------------------------- keys and sampling
-def _sample_keys(body: _Body, t, root_plan, local_plan, tracks, poses, opts: WalkOptions):
-    """Keys from the planned pose, sampled back to frames with squad / Hermite, then the contact pass."""
+def _key_frames(t, tracks, opts: WalkOptions) -> np.ndarray:
+    """Frames that carry keys: every ``key_interval`` frames, the last, and one at every gait
+    event (heel strike, foot flat, heel off, toe off)."""
     T = t.size
-    fps = float(opts.fps)
-    step = int(opts.key_interval)
-    frames = set(range(0, T, step)) | {T - 1}
-    # a key at every gait event: heel strike, foot flat, heel off, toe off
+    frames = set(range(0, T, int(opts.key_interval))) | {T - 1}
     for tr in tracks.values():
         for st in tr.stances:
             for te in (st.t_on, st.t_flat, st.t_heel_off, st.t_off):
                 if t[0] <= te <= t[-1]:
-                    frames.add(int(round((te - t[0]) * fps)))
-    idx = np.array(sorted(frames))
-    kt = t[idx]
-    key_rots = local_plan[idx]
-    key_root = root_plan[idx]
-    local = interp.squad(kt, key_rots, t, clamp=True)
-    root = interp.hermite(kt, key_root, t, clamp=True)
-    drift = _stance_error(body, root, local, poses)
-    root_dev = float(np.max(np.linalg.norm(root - root_plan, axis=-1)))
-    # Contact pass: the pelvis back on its planned path (near-straight knees turn
-    # sub-millimetre pelvis errors into degrees) and the legs re-solved on every frame.
-    local = np.array(local)
-    _legs(body, local, root_plan, poses)
-    clip = Clip(body.skel, t, root_plan, local, fps)
-    return clip, (kt, key_rots), (kt, key_root), {"keys_only_ankle_error_max_m": drift, "keys_only_root_error_max_m": root_dev}
+                    frames.add(int(round((te - t[0]) * float(opts.fps))))
+    return np.array(sorted(frames))
+
+
+def _keys_only_errors(body: _Body, t, keys, root_keys, root_plan, poses) -> dict:
+    """How far the keys alone (squad / Hermite, no contact pass) are from the clip: the
+    ankles of planted feet, and the pelvis path (metres)."""
+    kt, key_rots = keys
+    local = np.array(np.broadcast_to(key_rots[:1], (t.size,) + key_rots.shape[1:]))
+    chains = sorted({j for m in body.feet.values() for j in body.skel.chain(m.mtp)})  # root to the toes
+    local[:, chains] = interp.squad(kt, key_rots[:, chains], t, clamp=True)
+    root = interp.hermite(kt, root_keys[1], t, clamp=True)
+    return {
+        "keys_only_ankle_error_max_m": _stance_error(body, root, local, poses),
+        "keys_only_root_error_max_m": float(np.max(np.linalg.norm(root - root_plan, axis=-1))),
+    }
 
 
 def _stance_error(body: _Body, root, local, poses) -> float:

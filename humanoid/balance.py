@@ -1080,15 +1080,25 @@ def _second_derivative(t: np.ndarray, f: np.ndarray) -> np.ndarray:
     h1 = (t[1:-1] - t[:-2]).reshape((-1,) + (1,) * (f.ndim - 1))
     h2 = (t[2:] - t[1:-1]).reshape(h1.shape)
     out[1:-1] = 2.0 * (h1 * f[2:] - (h1 + h2) * f[1:-1] + h2 * f[:-2]) / (h1 * h2 * (h1 + h2))
+    w_first, w_last = _end_stencils(t)
+    n = w_first.size
+    out[0] = np.tensordot(w_first, f[:n], axes=(0, 0))
+    out[-1] = np.tensordot(w_last, f[T - n :], axes=(0, 0))
+    return out
+
+
+def _end_stencils(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Weights of the one-sided second-derivative stencils at the first and last frames
+    (over the first / last four frames, three with only three), exact for cubics."""
+    T = t.size
     n = 4 if T >= 4 else 3
+    out = []
     for end, idx in ((0, np.arange(n)), (T - 1, np.arange(T - n, T))):
-        x = t[idx] - t[end]
-        vander = np.vander(x, n, increasing=True).T  # rows: powers 0..n-1
+        vander = np.vander(t[idx] - t[end], n, increasing=True).T  # rows: powers 0..n-1
         rhs = np.zeros(n)
         rhs[2] = 2.0
-        w = np.linalg.solve(vander, rhs)
-        out[end] = np.tensordot(w, f[idx], axes=(0, 0))
-    return out
+        out.append(np.linalg.solve(vander, rhs))
+    return out[0], out[1]
 
 
 def _velocity(t: np.ndarray, f: np.ndarray) -> np.ndarray:
@@ -1136,15 +1146,13 @@ def zmp_of_points(t, seg, m, *, g: float = G, ground_height=0.0) -> np.ndarray:
     """The point-mass ZMP of :func:`zmp_multibody` from the masses' paths: times ``(T,)``,
     positions ``seg (T, J, 3)``, masses ``m (J,)``; ``(T, 2)`` ``(x, z)``."""
     t = np.asarray(t, dtype=np.float64)
-    acc = _second_derivative(t, seg)
     gh = np.broadcast_to(np.asarray(ground_height, dtype=np.float64), (t.size,))
-    hgt = seg[..., 1] - gh[:, None]
-    w = m * (g + acc[..., 1])  # (T, J)
-    den = w.sum(axis=-1)
-    num_x = np.sum(w * seg[..., 0] - m * hgt * acc[..., 0], axis=-1)
-    num_z = np.sum(w * seg[..., 2] - m * hgt * acc[..., 2], axis=-1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return np.stack((num_x / den, num_z / den), axis=-1)
+    if t.size < 3:  # no accelerations to measure: the static ZMP, under the centre of mass
+        w = np.broadcast_to(np.asarray(m, dtype=np.float64) * g, seg.shape[:-1])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.einsum("tj,tjk->tk", w, seg[..., [0, 2]]) / w.sum(-1)[:, None]
+    # per frame and mass: the second differences of _second_derivative, summed as above (compiled)
+    return kernels.zmp_point_masses(t, seg, m, float(g), gh, *_end_stencils(t))
 
 
 def zmp_cart_table(com, com_acc, g: float = G, height=None) -> np.ndarray:

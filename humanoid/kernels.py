@@ -14,9 +14,9 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-__all__ = ["fk", "hulls", "points"]
+__all__ = ["fk", "hulls", "points", "zmp_point_masses"]
 
-_jit = nb.njit(cache=True, nogil=True, fastmath=False, boundscheck=False)
+_jit = nb.njit(cache=True, nogil=True, fastmath=False, boundscheck=False, error_model="numpy")
 
 
 @_jit
@@ -176,3 +176,50 @@ def hulls(pts: np.ndarray, active: np.ndarray, tol: float):
     count = np.empty(T, dtype=np.int64)
     _hulls(p, np.ascontiguousarray(active, dtype=np.bool_), float(tol), order, count)
     return order, count
+
+
+@_jit
+def _zmp(t, seg, m, g, gh, w0, w1, out):
+    T, J = seg.shape[0], seg.shape[1]
+    n = w0.size
+    acc = np.empty(3)
+    for f in range(T):
+        num_x = 0.0
+        num_z = 0.0
+        den = 0.0
+        if 0 < f < T - 1:
+            h1 = t[f] - t[f - 1]
+            h2 = t[f + 1] - t[f]
+            c = 2.0 / (h1 * h2 * (h1 + h2))
+        for j in range(J):
+            for d in range(3):
+                if f == 0:
+                    a = 0.0
+                    for i in range(n):
+                        a += w0[i] * seg[i, j, d]
+                elif f == T - 1:
+                    a = 0.0
+                    for i in range(n):
+                        a += w1[i] * seg[T - n + i, j, d]
+                else:
+                    a = c * (h1 * seg[f + 1, j, d] - (h1 + h2) * seg[f, j, d] + h2 * seg[f - 1, j, d])
+                acc[d] = a
+            w = m[j] * (g + acc[1])
+            hgt = seg[f, j, 1] - gh[f]
+            den += w
+            num_x += w * seg[f, j, 0] - m[j] * hgt * acc[0]
+            num_z += w * seg[f, j, 2] - m[j] * hgt * acc[2]
+        out[f, 0] = num_x / den
+        out[f, 1] = num_z / den
+
+
+def zmp_point_masses(t, seg, m, g: float, ground_height, w_first, w_last) -> np.ndarray:
+    """Point-mass ZMP ``(T, 2)`` (x, z) of masses ``m (J,)`` on paths ``seg (T, J, 3)`` at times
+    ``t (T,)`` (T ≥ 3), accelerations by three-point second differences inside and the given
+    one-sided stencils at the ends; the ground plane at ``ground_height (T,)``::
+
+        p_x = Σ m_i ((g + ÿ_i) x_i − h_i ẍ_i) / Σ m_i (g + ÿ_i)
+    """
+    out = np.empty((seg.shape[0], 2))
+    _zmp(_c(t), _c(seg), _c(m), float(g), _c(ground_height), _c(w_first), _c(w_last), out)
+    return out
