@@ -17,11 +17,12 @@ schedule and figures on how far the keys alone were from the contacts.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from humanoid import ik, interp, quat
+from humanoid import interp, kernels, quat
 from humanoid.motion import Clip, frame_times
 from humanoid.skeleton import Skeleton
 
@@ -228,20 +229,19 @@ def generate_walk(plan, skeleton: Skeleton, options: WalkOptions | None = None) 
     com_xz = np.stack([np.interp(t, tp, c_pc[:, d]) for d in range(2)], -1)
     p_model = np.stack([np.interp(t, tp, p_model_pc[:, d]) for d in range(2)], -1)
 
-    signals = _signals(rows, tracks, t, plan, com_xz, fps, g, opts)
     poses = {s: tracks[s].evaluate(t) for s in tracks}
+    signals = _signals(rows, tracks, poses, t, plan, com_xz, fps, g, opts)
 
     com_offset = np.broadcast_to((body.rest_com - body.rest_world_pos[0])[[0, 2]], (T, 2))
     root_xz = com_xz - com_offset
     diagnostics: dict = {}
-    from humanoid.balance import zmp_of_points
-
     # The upper body follows from the style signals alone: posed once, keyed, and sampled from
     # its keys, so every pass below measures the very upper body the clip will have.
     key_idx = _key_frames(t, tracks, opts)
     kt = t[key_idx]
     upper_keys = _upper_body(body, signals)[key_idx]
     upper = interp.squad(kt, upper_keys, t, clamp=True)
+    legs = _LegModel(body, upper, t, g, support_height)
 
     def build(root_xz, tracks, poses, tune=False):
         root_y = _root_height(body, poses, signals, root_xz, fps)
@@ -250,18 +250,14 @@ def generate_walk(plan, skeleton: Skeleton, options: WalkOptions | None = None) 
             poses = {s: tracks[s].evaluate(t) for s in tracks}
             root_y = _root_height(body, poses, signals, root_xz, fps)
         root = np.column_stack((root_xz[:, 0], root_y, root_xz[:, 1]))
-        local = _pose(body, upper, poses, root)
-        seg = skeleton.segment_com_positions(*skeleton.fk(local, root))
-        return (root, local), seg, tracks, poses
-
-    def com(seg):
-        return np.einsum("tjk,j->tk", seg, skeleton.mass) / skeleton.total_mass
+        leg_rots = legs.solve(root, poses)
+        return (root, leg_rots), legs.balance(root, leg_rots), tracks, poses
 
     # 1. the body's CoM onto the planned CoM (the offset between pelvis and CoM depends on the pose)
     for it in range(3):
-        planned, seg, tracks, poses = build(root_xz, tracks, poses, tune=(it == 2))
+        planned, (com, zmp), tracks, poses = build(root_xz, tracks, poses, tune=(it == 2))
         if it < 2:
-            root_xz = root_xz + (com_xz - com(seg)[:, [0, 2]])
+            root_xz = root_xz + (com_xz - com[:, [0, 2]])
     # 2. dynamics filter: the multi-body ZMP's departure from the model's is fed back through the
     #    preview servo into the pelvis path (Kajita et al. 2003); the best pass is kept. Its
     #    pose is the clip: the sampled upper body, and the legs solved on every frame (the
@@ -270,8 +266,8 @@ def generate_walk(plan, skeleton: Skeleton, options: WalkOptions | None = None) 
     best = None
     for it in range(opts.dynamics_passes):
         if it:
-            planned, seg, tracks, poses = build(root_xz, tracks, poses, tune=(it == 2))
-        err = zmp_of_points(t, seg, skeleton.mass, g=g, ground_height=support_height) - p_model
+            planned, (com, zmp), tracks, poses = build(root_xz, tracks, poses, tune=(it == 2))
+        err = zmp - p_model
         score = float(np.max(np.linalg.norm(err, axis=-1)))
         diagnostics[f"zmp_error_pass_{it + 1}_m"] = score
         if best is None or score < best[0]:
@@ -281,7 +277,8 @@ def generate_walk(plan, skeleton: Skeleton, options: WalkOptions | None = None) 
         padded = np.vstack((np.repeat(err[:1], lead, 0), err, np.repeat(err[-1:], lead, 0)))
         dc, _, _, _ = preview_control(padded, 1 / fps, z_c, g, preview=opts.preview)
         root_xz = root_xz - dc[lead : lead + T]
-    _, (root, local), tracks, poses = best
+    _, (root, leg_rots), tracks, poses = best
+    local = legs.pose(leg_rots)
     clip = Clip(skeleton, t, root, local, fps)
     keys = (kt, local[key_idx])
     root_keys = (kt, root[key_idx])
@@ -379,11 +376,9 @@ def _contact_schedule(tracks, rows: _Rows, t):
 
 def _foot_point(rows: _Rows, i: int, body: _Body, frac: float) -> np.ndarray:
     """Ground point on footprint ``i``'s centre line, ``frac`` of the foot length from the heel (x, z)."""
-    m = body.feet[rows.side[i]]
-    heel_z = m.heel_off[2]
-    local = np.array([0.0, 0.0, heel_z + frac * body.foot_length])
-    p = rows.anchor[i] + quat.rotate(_ry(rows.heading[i]), local)
-    return p[[0, 2]]
+    along = float(body.feet[rows.side[i]].heel_off[2]) + frac * body.foot_length
+    h = float(rows.heading[i])  # the heading turns the foot's +Z to (sin h, cos h) in (x, z)
+    return np.array((rows.anchor[i, 0] + along * math.sin(h), rows.anchor[i, 2] + along * math.cos(h)))
 
 
 def _zmp_plan(rows: _Rows, body: _Body, tracks, t, start: float, end: float, opts: WalkOptions):
@@ -436,7 +431,7 @@ def _zmp_plan(rows: _Rows, body: _Body, tracks, t, start: float, end: float, opt
 
 
 # ---------------------------------------------------------------------- style signals
-def _signals(rows: _Rows, tracks, t, plan, com_xz, fps, g, opts: WalkOptions) -> dict:
+def _signals(rows: _Rows, tracks, poses, t, plan, com_xz, fps, g, opts: WalkOptions) -> dict:
     """Time signals driving the pelvis, trunk and arms (all (T,) or (T, k))."""
     n = len(rows.side)
     nominal = float(plan.params.step_length)
@@ -460,10 +455,8 @@ def _signals(rows: _Rows, tracks, t, plan, com_xz, fps, g, opts: WalkOptions) ->
     events_o += [(last_on + 0.3, 0.0), (t[-1], 0.0)]
     o = _eased_events(t, events_o)
     # body heading: mean of the feet's headings (their toe-out cancels), smoothed
-    hl = tracks["left"].evaluate(t)
-    hr = tracks["right"].evaluate(t)
-    yaw_l = _foot_yaw(hl.foot_rot)
-    yaw_r = _foot_yaw(hr.foot_rot)
+    yaw_l = _foot_yaw(poses["left"].foot_rot)
+    yaw_r = _foot_yaw(poses["right"].foot_rot)
     heading = np.unwrap(yaw_l + 0.5 * _wrap(yaw_r - yaw_l))
     heading = _gaussian(heading, 0.12 * fps)
     # lean into turns and with acceleration: from the planned CoM's acceleration in the body frame
@@ -658,30 +651,103 @@ def _upper_body(body: _Body, signals) -> np.ndarray:
     return local
 
 
-def _pose(body: _Body, upper: np.ndarray, poses, root) -> np.ndarray:
-    """Local rotations ``(T, J, 4)`` for a root path and foot poses: the upper body's, legs by analytic IK."""
-    local = upper.copy()
-    _legs(body, local, root, poses)
-    return local
+class _LegModel:
+    """The body as the dynamics passes see it: the upper body fixed (posed and sampled once),
+    the legs solved afresh for each pelvis path.
 
+    Each leg is the subtree of its hip; its hip, knee and ankle come from analytic IK (the
+    knee bends towards the foot's levelled forward direction: ``ik.two_bone``, compiled),
+    the toes from the foot track; joints below them keep the upper pose's rotations.
 
-def _legs(body: _Body, local, root, poses):
-    """Analytic leg IK into ``local`` (in place): hips, knees, ankles and toes reach the foot poses."""
-    skel = body.skel
-    for side, pose in poses.items():
-        m = body.feet[side]
-        pelvis_rot, pelvis_pos = skel.fk_joint(local, root, skel.parents[m.hip])
-        hip_pos = pelvis_pos + quat.rotate(pelvis_rot, skel.rest_translation[m.hip])
-        fwd = quat.rotate(pose.foot_rot, np.array([0.0, 0.0, 1.0]))
-        fwd[:, 1] = 0.0
-        knee_pos, _, hinge, _ = ik.two_bone(hip_pos, m.thigh, m.shank, pose.ankle_pos, fwd)
-        # rest frames are the world axes; the bone points along −Y, the hinge is +X
-        thigh_rot = ik.frame_from_axes(hip_pos - knee_pos, hinge, primary_axis=1, secondary_axis=0)
-        shank_rot = ik.frame_from_axes(knee_pos - pose.ankle_pos, hinge, primary_axis=1, secondary_axis=0)
-        local[:, m.hip] = quat.mul(quat.conj(pelvis_rot), thigh_rot)
-        local[:, m.knee] = quat.mul(quat.conj(thigh_rot), shank_rot)
-        local[:, m.ankle] = quat.mul(quat.conj(shank_rot), pose.foot_rot)
-        local[:, m.mtp] = pose.toe_rot
+    The upper body only moves with the root ``R(t)``: its masses are at ``R + r_i(t)`` with
+    ``r_i`` measured once. Second differences are linear, so its share of the point-mass
+    ZMP's sums (``humanoid.kernels.zmp_sums``) expands exactly into per-frame moments of the
+    ``r_i`` (``S = Σ m r``, ``A = Σ m r̈``, ``P = Σ m r̈_y r_xz``, ``Q = Σ m r_y r̈_xz``) and the
+    root's path; each pass then costs the legs and a few per-frame products.
+    """
+
+    def __init__(self, body: _Body, upper: np.ndarray, t, g: float, ground_height):
+        from humanoid.balance import _end_stencils, _second_derivative
+
+        skel = body.skel
+        self.body, self.upper, self.t, self.g = body, upper, t, float(g)
+        self.gh = np.broadcast_to(np.asarray(ground_height, dtype=np.float64), t.shape)
+        self.stencils = _end_stencils(t)
+        T, J = upper.shape[:2]
+        wr, wp = skel.fk(upper, np.zeros((T, 3)))
+        self.legs = {}
+        in_legs = np.zeros(J, dtype=bool)
+        for side, m in body.feet.items():
+            joints = np.array([j for j in range(J) if m.hip in skel.chain(j)])  # parents first
+            base = int(skel.parents[m.hip])
+            slots = np.array([-1 if skel.parents[j] == base else int(np.flatnonzero(joints == skel.parents[j])[0]) for j in joints])
+            solved = [int(np.flatnonzero(joints == j)[0]) for j in (m.hip, m.knee, m.ankle, m.mtp)]
+            self.legs[side] = (joints, slots, solved, wr[:, base], wp[:, base])
+            in_legs[joints] = True
+        up = np.flatnonzero(~in_legs)
+        r = skel.to_world(wr, wp, up, skel.com[up])  # (T, Ju, 3) from the root
+        m = skel.mass[up]
+        acc = _second_derivative(t, r)
+        self.M_u = float(m.sum())
+        self.S = np.einsum("tjk,j->tk", r, m)
+        self.A = np.einsum("tjk,j->tk", acc, m)
+        self.P = np.einsum("tj,tjk,j->tk", acc[..., 1], r[..., [0, 2]], m)
+        self.Q = np.einsum("tj,tjk,j->tk", r[..., 1], acc[..., [0, 2]], m)
+
+    def solve(self, root, poses) -> dict:
+        """Per side, the local rotations ``(T, n, 4)`` of the leg's joints for a root path and foot poses."""
+        skel = self.body.skel
+        out = {}
+        for side, pose in poses.items():
+            m = self.body.feet[side]
+            joints, _, solved, pelvis_rot, pelvis_rel = self.legs[side]
+            rots = self.upper[:, joints]
+            rots[:, solved[0]], rots[:, solved[1]], rots[:, solved[2]] = kernels.leg_ik(
+                pelvis_rot, pelvis_rel + root, skel.rest_translation[m.hip], m.thigh, m.shank, pose.ankle_pos, pose.foot_rot
+            )
+            rots[:, solved[3]] = pose.toe_rot
+            out[side] = rots
+        return out
+
+    def _leg_masses(self, root, leg_rots):
+        skel = self.body.skel
+        segs, masses = [], []
+        for side, rots in leg_rots.items():
+            joints, slots, _, pelvis_rot, pelvis_rel = self.legs[side]
+            n = joints.size
+            wr, wp = kernels.fk_subtree(rots, np.arange(n), slots, skel.rest_translation[joints], pelvis_rot, pelvis_rel + root)
+            segs.append(kernels.points(wr, wp, np.arange(n), skel.com[joints]))
+            masses.append(skel.mass[joints])
+        return np.concatenate(segs, axis=1), np.concatenate(masses)
+
+    def balance(self, root, leg_rots):
+        """Whole-body centre of mass ``(T, 3)`` and point-mass ZMP ``(T, 2)`` (x, z) of a pass."""
+        from humanoid.balance import _second_derivative
+
+        seg, m = self._leg_masses(root, leg_rots)
+        legs = kernels.zmp_sums(self.t, seg, m, self.g, self.gh, *self.stencils)
+        g, M, S, A, P, Q = self.g, self.M_u, self.S, self.A, self.P, self.Q
+        R = root
+        Ra = _second_derivative(self.t, R)
+        lift = g + Ra[:, 1]
+        h = R[:, 1] - self.gh
+        num = np.empty((R.shape[0], 2))
+        for c, (k, axis) in enumerate(((0, 0), (1, 2))):
+            num[:, c] = (
+                lift * (M * R[:, axis] + S[:, axis]) + R[:, axis] * A[:, 1] + P[:, k]
+                - h * (M * Ra[:, axis] + A[:, axis]) - S[:, 1] * Ra[:, axis] - Q[:, k]
+            )
+        den = M * lift + A[:, 1] + legs[:, 2]
+        zmp = (num + legs[:, :2]) / den[:, None]
+        com = (M * R + S + np.einsum("tjk,j->tk", seg, m)) / (M + m.sum())
+        return com, zmp
+
+    def pose(self, leg_rots) -> np.ndarray:
+        """The whole body's local rotations ``(T, J, 4)``."""
+        local = self.upper.copy()
+        for side, rots in leg_rots.items():
+            local[:, self.legs[side][0]] = rots
+        return local
 
 
 # ---------------------------------------------------------------------- keys and sampling
@@ -701,25 +767,21 @@ def _key_frames(t, tracks, opts: WalkOptions) -> np.ndarray:
 def _keys_only_errors(body: _Body, t, keys, root_keys, root_plan, poses) -> dict:
     """How far the keys alone (squad / Hermite, no contact pass) are from the clip: the
     ankles of planted feet, and the pelvis path (metres)."""
+    skel = body.skel
     kt, key_rots = keys
-    local = np.array(np.broadcast_to(key_rots[:1], (t.size,) + key_rots.shape[1:]))
-    chains = sorted({j for m in body.feet.values() for j in body.skel.chain(m.mtp)})  # root to the toes
-    local[:, chains] = interp.squad(kt, key_rots[:, chains], t, clamp=True)
     root = interp.hermite(kt, root_keys[1], t, clamp=True)
-    return {
-        "keys_only_ankle_error_max_m": _stance_error(body, root, local, poses),
-        "keys_only_root_error_max_m": float(np.max(np.linalg.norm(root - root_plan, axis=-1))),
-    }
-
-
-def _stance_error(body: _Body, root, local, poses) -> float:
-    """How far the keys alone put the ankles from their targets while the foot is planted (metres)."""
-    _, world_pos = body.skel.fk(local, root)
     worst = 0.0
     for side, pose in poses.items():
         m = body.feet[side]
         stance = ~pose.in_swing
-        if np.any(stance):
-            err = np.linalg.norm(world_pos[stance, m.ankle] - pose.ankle_pos[stance], axis=-1)
-            worst = max(worst, float(err.max()))
-    return worst
+        if not np.any(stance):
+            continue
+        chain = np.array(skel.chain(m.ankle)[::-1])  # the root first
+        rots = interp.squad(kt, key_rots[:, chain], t[stance], clamp=True)
+        slots = np.arange(chain.size) - 1
+        _, wp = kernels.fk_subtree(rots[:, 1:], np.arange(chain.size - 1), slots[:-1], skel.rest_translation[chain[1:]], rots[:, 0], root[stance])
+        worst = max(worst, float(np.max(np.linalg.norm(wp[:, -1] - pose.ankle_pos[stance], axis=-1))))
+    return {
+        "keys_only_ankle_error_max_m": worst,
+        "keys_only_root_error_max_m": float(np.max(np.linalg.norm(root - root_plan, axis=-1))),
+    }

@@ -1152,7 +1152,9 @@ def zmp_of_points(t, seg, m, *, g: float = G, ground_height=0.0) -> np.ndarray:
         with np.errstate(divide="ignore", invalid="ignore"):
             return np.einsum("tj,tjk->tk", w, seg[..., [0, 2]]) / w.sum(-1)[:, None]
     # per frame and mass: the second differences of _second_derivative, summed as above (compiled)
-    return kernels.zmp_point_masses(t, seg, m, float(g), gh, *_end_stencils(t))
+    sums = kernels.zmp_sums(t, seg, m, float(g), gh, *_end_stencils(t))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return sums[:, :2] / sums[:, 2:]
 
 
 def zmp_cart_table(com, com_acc, g: float = G, height=None) -> np.ndarray:

@@ -739,7 +739,16 @@ def squad(key_times, key_rots, t, *, clamp: bool = False) -> np.ndarray:
     kt = _check_times(key_times)
     c, lead = _prep_rots(key_rots, kt.shape[0])
     tq, scalar = _check_queries(t, kt, clamp)
-    return _finish(_evaluate_common(_squad_table(kt, c), kt, tq, True), lead, scalar)
+    # a track whose keys are all one rotation holds it (squad would give it, up to rounding)
+    held = np.all(c == c[:, :1], axis=(0, 1))
+    if not held.any():
+        return _finish(_evaluate_common(_squad_table(kt, c), kt, tq, True), lead, scalar)
+    out = np.empty((tq.shape[0], c.shape[2], 4))
+    out[:, held] = c[:, 0, held].T
+    moving = ~held
+    if moving.any():
+        out[:, moving] = _evaluate_common(_squad_table(kt, np.ascontiguousarray(c[:, :, moving])), kt, tq, True)
+    return _finish(out, lead, scalar)
 
 
 def sample_rotation_tracks(tracks, t, *, method: str = "squad", clamp: bool = False) -> np.ndarray:

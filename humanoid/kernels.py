@@ -1,5 +1,6 @@
 """Compiled inner loops (numba) for the per-frame, per-joint work that numpy can only do in
-many small passes: forward kinematics and points carried by joints.
+many small passes: forward kinematics, points carried by joints, support hulls, the
+point-mass ZMP and the walk's leg IK.
 
 Each kernel takes C-contiguous float64 arrays with the frames flattened into one leading axis
 and writes into arrays it is given; the public, validated entry points are in
@@ -14,7 +15,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-__all__ = ["fk", "hulls", "points", "zmp_point_masses"]
+__all__ = ["fk", "fk_subtree", "hulls", "leg_ik", "points", "zmp_sums"]
 
 _jit = nb.njit(cache=True, nogil=True, fastmath=False, boundscheck=False, error_model="numpy")
 
@@ -29,6 +30,16 @@ def _rotate(w, x, y, z, vx, vy, vz):
 
 
 @_jit
+def _qmul(aw, ax, ay, az, bw, bx, by, bz):
+    return (
+        aw * bw - ax * bx - ay * by - az * bz,
+        aw * bx + ax * bw + ay * bz - az * by,
+        aw * by - ax * bz + ay * bw + az * bx,
+        aw * bz + ax * by - ay * bx + az * bw,
+    )
+
+
+@_jit
 def _fk(lr, root, parents, offsets, wr, wp):
     N, J = lr.shape[0], lr.shape[1]
     for f in range(N):
@@ -40,14 +51,30 @@ def _fk(lr, root, parents, offsets, wr, wp):
             p = parents[j]
             aw, ax, ay, az = wr[f, p, 0], wr[f, p, 1], wr[f, p, 2], wr[f, p, 3]
             bw, bx, by, bz = lr[f, j, 0], lr[f, j, 1], lr[f, j, 2], lr[f, j, 3]
-            wr[f, j, 0] = aw * bw - ax * bx - ay * by - az * bz
-            wr[f, j, 1] = aw * bx + ax * bw + ay * bz - az * by
-            wr[f, j, 2] = aw * by - ax * bz + ay * bw + az * bx
-            wr[f, j, 3] = aw * bz + ax * by - ay * bx + az * bw
+            wr[f, j, 0], wr[f, j, 1], wr[f, j, 2], wr[f, j, 3] = _qmul(aw, ax, ay, az, bw, bx, by, bz)
             rx, ry, rz = _rotate(aw, ax, ay, az, offsets[j, 0], offsets[j, 1], offsets[j, 2])
             wp[f, j, 0] = wp[f, p, 0] + rx
             wp[f, j, 1] = wp[f, p, 1] + ry
             wp[f, j, 2] = wp[f, p, 2] + rz
+
+
+@_jit
+def _fk_sub(lr, joints, slots, offsets, base_rot, base_pos, wr, wp):
+    N, n = lr.shape[0], joints.size
+    for f in range(N):
+        for k in range(n):
+            p = slots[k]
+            if p < 0:
+                aw, ax, ay, az = base_rot[f, 0], base_rot[f, 1], base_rot[f, 2], base_rot[f, 3]
+                px, py, pz = base_pos[f, 0], base_pos[f, 1], base_pos[f, 2]
+            else:
+                aw, ax, ay, az = wr[f, p, 0], wr[f, p, 1], wr[f, p, 2], wr[f, p, 3]
+                px, py, pz = wp[f, p, 0], wp[f, p, 1], wp[f, p, 2]
+            j = joints[k]
+            bw, bx, by, bz = lr[f, j, 0], lr[f, j, 1], lr[f, j, 2], lr[f, j, 3]
+            wr[f, k, 0], wr[f, k, 1], wr[f, k, 2], wr[f, k, 3] = _qmul(aw, ax, ay, az, bw, bx, by, bz)
+            rx, ry, rz = _rotate(aw, ax, ay, az, offsets[k, 0], offsets[k, 1], offsets[k, 2])
+            wp[f, k, 0], wp[f, k, 1], wp[f, k, 2] = px + rx, py + ry, pz + rz
 
 
 @_jit
@@ -75,6 +102,22 @@ def fk(local_rot: np.ndarray, root: np.ndarray, parents: np.ndarray, offsets: np
     wr = np.empty((N, J, 4))
     wp = np.empty((N, J, 3))
     _fk(lr, _c(root), np.ascontiguousarray(parents, dtype=np.int64), _c(offsets), wr, wp)
+    return wr, wp
+
+
+def fk_subtree(local_rot, joints, slots, offsets, base_rot, base_pos):
+    """Forward kinematics of some joints only, ``(N, n, 4)`` and ``(N, n, 3)``: ``joints (n,)``
+    index ``local_rot (N, J, 4)``; ``slots[k]`` is the position in ``joints`` of joint k's
+    parent (earlier), or -1 for a parent at ``base_rot (N, 4)``, ``base_pos (N, 3)``;
+    ``offsets (n, 3)`` are the joints' rest offsets from their parents."""
+    lr = _c(local_rot)
+    joints = np.ascontiguousarray(joints, dtype=np.int64)
+    slots = np.ascontiguousarray(slots, dtype=np.int64)
+    if np.any(slots >= np.arange(joints.size)):
+        raise ValueError("fk_subtree: every joint's parent slot must come before it (or be -1)")
+    wr = np.empty((lr.shape[0], joints.size, 4))
+    wp = np.empty((lr.shape[0], joints.size, 3))
+    _fk_sub(lr, joints, slots, _c(offsets), _c(base_rot), _c(base_pos), wr, wp)
     return wr, wp
 
 
@@ -179,7 +222,7 @@ def hulls(pts: np.ndarray, active: np.ndarray, tol: float):
 
 
 @_jit
-def _zmp(t, seg, m, g, gh, w0, w1, out):
+def _zmp_sums(t, seg, m, g, gh, w0, w1, out):
     T, J = seg.shape[0], seg.shape[1]
     n = w0.size
     acc = np.empty(3)
@@ -209,17 +252,111 @@ def _zmp(t, seg, m, g, gh, w0, w1, out):
             den += w
             num_x += w * seg[f, j, 0] - m[j] * hgt * acc[0]
             num_z += w * seg[f, j, 2] - m[j] * hgt * acc[2]
-        out[f, 0] = num_x / den
-        out[f, 1] = num_z / den
+        out[f, 0] = num_x
+        out[f, 1] = num_z
+        out[f, 2] = den
 
 
-def zmp_point_masses(t, seg, m, g: float, ground_height, w_first, w_last) -> np.ndarray:
-    """Point-mass ZMP ``(T, 2)`` (x, z) of masses ``m (J,)`` on paths ``seg (T, J, 3)`` at times
-    ``t (T,)`` (T ≥ 3), accelerations by three-point second differences inside and the given
-    one-sided stencils at the ends; the ground plane at ``ground_height (T,)``::
-
-        p_x = Σ m_i ((g + ÿ_i) x_i − h_i ẍ_i) / Σ m_i (g + ÿ_i)
-    """
-    out = np.empty((seg.shape[0], 2))
-    _zmp(_c(t), _c(seg), _c(m), float(g), _c(ground_height), _c(w_first), _c(w_last), out)
+def zmp_sums(t, seg, m, g: float, ground_height, w_first, w_last) -> np.ndarray:
+    """The point-mass ZMP's sums ``(T, 3)``: ``Σ m_i ((g + ÿ_i) x_i − h_i ẍ_i)``, the same for
+    z, and ``Σ m_i (g + ÿ_i)``, over masses ``m (J,)`` on paths ``seg (T, J, 3)`` at times
+    ``t (T,)`` (T ≥ 3); accelerations by three-point second differences inside and the given
+    one-sided stencils at the ends, heights ``h_i`` above ``ground_height (T,)``. The ZMP
+    is ``(sum_x, sum_z) / den``; sums over parts of a body add."""
+    out = np.empty((seg.shape[0], 3))
+    _zmp_sums(_c(t), _c(seg), _c(m), float(g), _c(ground_height), _c(w_first), _c(w_last), out)
     return out
+
+
+# ---------------------------------------------------------------------- leg IK
+@_jit
+def _frame_y_x(px, py, pz, sx, sy, sz):
+    """:func:`humanoid.ik.frame_from_axes` with ``primary_axis=1``, ``secondary_axis=0``:
+    the rotation whose +Y column is ``p`` and +X column is ``s`` made orthogonal to it
+    (Shepperd's method, ``w ≥ 0``)."""
+    n = max(np.sqrt(px * px + py * py + pz * pz), 1e-12)
+    px, py, pz = px / n, py / n, pz / n
+    d = sx * px + sy * py + sz * pz
+    sx, sy, sz = sx - d * px, sy - d * py, sz - d * pz
+    n = max(np.sqrt(sx * sx + sy * sy + sz * sz), 1e-12)
+    sx, sy, sz = sx / n, sy / n, sz / n
+    tx, ty, tz = sy * pz - sz * py, sz * px - sx * pz, sx * py - sy * px  # s × p
+    # columns: x = s, y = p, z = t
+    m00, m01, m02 = sx, px, tx
+    m10, m11, m12 = sy, py, ty
+    m20, m21, m22 = sz, pz, tz
+    tr = m00 + m11 + m22
+    k = 0
+    best = tr
+    if m00 > best:
+        k, best = 1, m00
+    if m11 > best:
+        k, best = 2, m11
+    if m22 > best:
+        k, best = 3, m22
+    if k == 0:
+        w, x, y, z = 1 + tr, m21 - m12, m02 - m20, m10 - m01
+    elif k == 1:
+        w, x, y, z = m21 - m12, 1 + m00 - m11 - m22, m01 + m10, m02 + m20
+    elif k == 2:
+        w, x, y, z = m02 - m20, m01 + m10, 1 - m00 + m11 - m22, m12 + m21
+    else:
+        w, x, y, z = m10 - m01, m02 + m20, m12 + m21, 1 - m00 - m11 + m22
+    n = np.sqrt(w * w + x * x + y * y + z * z)
+    if w < 0:
+        n = -n
+    return w / n, x / n, y / n, z / n
+
+
+@_jit
+def _leg(pelvis_rot, pelvis_pos, hip_off, a, b, max_reach, ankle_pos, foot_rot, out_hip, out_knee, out_ankle):
+    T = pelvis_rot.shape[0]
+    lo = abs(a - b) + 1e-6
+    hi = (a + b) * max_reach
+    for f in range(T):
+        qw, qx, qy, qz = pelvis_rot[f, 0], pelvis_rot[f, 1], pelvis_rot[f, 2], pelvis_rot[f, 3]
+        ox, oy, oz = _rotate(qw, qx, qy, qz, hip_off[0], hip_off[1], hip_off[2])
+        hx, hy, hz = pelvis_pos[f, 0] + ox, pelvis_pos[f, 1] + oy, pelvis_pos[f, 2] + oz
+        fw, fx, fy, fz = foot_rot[f, 0], foot_rot[f, 1], foot_rot[f, 2], foot_rot[f, 3]
+        gx, _, gz = _rotate(fw, fx, fy, fz, 0.0, 0.0, 1.0)  # the foot's forward, levelled: the knee's pole
+        gy = 0.0
+        # two_bone (humanoid.ik): the knee in the plane of hip, ankle and pole
+        ax_, ay_, az_ = ankle_pos[f, 0], ankle_pos[f, 1], ankle_pos[f, 2]
+        dx, dy, dz = ax_ - hx, ay_ - hy, az_ - hz
+        d_full = np.sqrt(dx * dx + dy * dy + dz * dz)
+        n = max(d_full, 1e-12)
+        ux, uy, uz = dx / n, dy / n, dz / n
+        d = min(max(d_full, lo), hi)
+        pu = gx * ux + gy * uy + gz * uz
+        px, py, pz = gx - pu * ux, gy - pu * uy, gz - pu * uz
+        n = max(np.sqrt(px * px + py * py + pz * pz), 1e-12)
+        px, py, pz = px / n, py / n, pz / n
+        ca = min(max((a * a + d * d - b * b) / (2 * a * d), -1.0), 1.0)
+        sa = np.sqrt(1.0 - ca * ca)
+        kx, ky, kz = hx + a * (ca * ux + sa * px), hy + a * (ca * uy + sa * py), hz + a * (ca * uz + sa * pz)
+        ix, iy, iz = py * uz - pz * uy, pz * ux - px * uz, px * uy - py * ux  # hinge f × u
+        n = max(np.sqrt(ix * ix + iy * iy + iz * iz), 1e-12)
+        ix, iy, iz = ix / n, iy / n, iz / n
+        # rest frames are the world axes; the bones point along −Y, the hinge is +X
+        tw, tx, ty, tz = _frame_y_x(hx - kx, hy - ky, hz - kz, ix, iy, iz)
+        sw, sx, sy, sz = _frame_y_x(kx - ax_, ky - ay_, kz - az_, ix, iy, iz)
+        out_hip[f, 0], out_hip[f, 1], out_hip[f, 2], out_hip[f, 3] = _qmul(qw, -qx, -qy, -qz, tw, tx, ty, tz)
+        out_knee[f, 0], out_knee[f, 1], out_knee[f, 2], out_knee[f, 3] = _qmul(tw, -tx, -ty, -tz, sw, sx, sy, sz)
+        out_ankle[f, 0], out_ankle[f, 1], out_ankle[f, 2], out_ankle[f, 3] = _qmul(sw, -sx, -sy, -sz, fw, fx, fy, fz)
+
+
+def leg_ik(pelvis_rot, pelvis_pos, hip_offset, thigh: float, shank: float, ankle_pos, foot_rot, *, max_reach: float = 0.9995):
+    """Local rotations ``(T, 4)`` of hip, knee and ankle that put the ankle joint on
+    ``ankle_pos (T, 3)`` with the foot at world rotation ``foot_rot (T, 4)``.
+
+    The pelvis (the hip's parent) is at ``pelvis_rot (T, 4)``, ``pelvis_pos (T, 3)``; the hip
+    ``hip_offset (3,)`` from it. The knee bends towards the foot's levelled forward
+    direction (:func:`humanoid.ik.two_bone` with that pole, never straighter than
+    ``max_reach`` of the leg); the rig's leg bones point along −Y at rest with the knee
+    hinge on +X, rest rotations the identity. Per frame, compiled.
+    """
+    T = np.shape(pelvis_rot)[0]
+    hip, knee, ankle = np.empty((T, 4)), np.empty((T, 4)), np.empty((T, 4))
+    _leg(_c(pelvis_rot), _c(pelvis_pos), _c(hip_offset), float(thigh), float(shank), float(max_reach),
+         _c(ankle_pos), _c(foot_rot), hip, knee, ankle)
+    return hip, knee, ankle

@@ -741,3 +741,17 @@ def test_slerp_and_ragged_errors():
         interp.sample_rotation_tracks([([0.0, 2.0], _keys(2)), good], [1.5])
     with pytest.raises(ValueError, match=r"tracks must contain at least one"):
         interp.sample_rotation_tracks([], [0.5])
+
+
+def test_squad_tracks_that_hold_one_rotation_alongside_moving_ones():
+    """Held tracks come back as their (normalised) key on every frame; the moving ones as squad gives them alone."""
+    rng = np.random.default_rng(12)
+    kt = np.cumsum(rng.uniform(0.1, 0.5, 7))
+    moving = quat.normalize(rng.normal(size=(7, 2, 4)))
+    held = np.broadcast_to(quat.normalize(rng.normal(size=4)), (7, 4))
+    keys = np.stack((moving[:, 0], held, moving[:, 1]), axis=1)
+    t = np.linspace(kt[0], kt[-1], 50)
+    out = interp.squad(kt, keys, t)
+    np.testing.assert_array_equal(out[:, 1], np.broadcast_to(out[0, 1], (50, 4)))  # exactly held
+    np.testing.assert_allclose(out[0, 1], held[0], rtol=0, atol=1e-15)
+    np.testing.assert_allclose(out[:, [0, 2]], interp.squad(kt, moving, t), rtol=0, atol=1e-15)

@@ -1,0 +1,83 @@
+"""The compiled kernels against the numpy code they replace (itself tested against scipy)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from humanoid import ik, kernels, quat
+from humanoid.balance import _second_derivative
+
+
+def _numpy_leg(pelvis_rot, pelvis_pos, hip_off, a, b, ankle, foot_rot):
+    hip = pelvis_pos + quat.rotate(pelvis_rot, hip_off)
+    fwd = quat.rotate(foot_rot, np.array([0.0, 0.0, 1.0]))
+    fwd[:, 1] = 0.0
+    knee, _, hinge, _ = ik.two_bone(hip, a, b, ankle, fwd)
+    thigh = ik.frame_from_axes(hip - knee, hinge, primary_axis=1, secondary_axis=0)
+    shank = ik.frame_from_axes(knee - ankle, hinge, primary_axis=1, secondary_axis=0)
+    return quat.mul(quat.conj(pelvis_rot), thigh), quat.mul(quat.conj(thigh), shank), quat.mul(quat.conj(shank), foot_rot)
+
+
+def test_leg_ik_equals_the_numpy_two_bone_chain():
+    """Reachable and out-of-reach ankles, feet turned and pitched any way: same rotations;
+    and the compiled hip–knee–ankle chain puts the ankle on its target where it is in reach."""
+    rng = np.random.default_rng(5)
+    T = 500
+    pelvis_rot = quat.normalize(rng.normal(size=(T, 4)) * [4, 1, 1, 1])
+    pelvis_pos = rng.normal(size=(T, 3)) * 0.1 + [0, 0.95, 0]
+    hip_off = np.array([0.09, -0.06, 0.0])
+    a, b = 0.43, 0.42
+    ankle = pelvis_pos + rng.normal(size=(T, 3)) * 0.25 - [0, 0.7, 0]
+    foot_rot = quat.normalize(rng.normal(size=(T, 4)) * [3, 1, 1, 1])
+    got = kernels.leg_ik(pelvis_rot, pelvis_pos, hip_off, a, b, ankle, foot_rot)
+    want = _numpy_leg(pelvis_rot, pelvis_pos, hip_off, a, b, ankle, foot_rot)
+    for g_, w_ in zip(got, want):
+        assert np.max(quat.angle_between(g_, w_)) < 1e-9
+    # forward kinematics of the solved chain
+    hip_w = quat.mul(pelvis_rot, got[0])
+    knee_w = quat.mul(hip_w, got[1])
+    hip_pos = pelvis_pos + quat.rotate(pelvis_rot, hip_off)
+    ankle_pos = hip_pos + quat.rotate(hip_w, [0, -a, 0]) + quat.rotate(knee_w, [0, -b, 0])
+    reach = np.linalg.norm(ankle - hip_pos, axis=-1)
+    ok = (reach < 0.99 * (a + b)) & (reach > abs(a - b) + 0.01)
+    assert ok.sum() > 100
+    np.testing.assert_allclose(ankle_pos[ok], ankle[ok], atol=1e-9)
+    assert np.max(quat.angle_between(quat.mul(knee_w, got[2]), foot_rot)) < 1e-9
+
+
+def _numpy_zmp(t, seg, m, g, gh):
+    acc = _second_derivative(t, seg)
+    w = m * (g + acc[..., 1])
+    hgt = seg[..., 1] - gh[:, None]
+    num_x = np.sum(w * seg[..., 0] - m * hgt * acc[..., 0], -1)
+    num_z = np.sum(w * seg[..., 2] - m * hgt * acc[..., 2], -1)
+    return np.stack((num_x, num_z), -1) / w.sum(-1)[:, None]
+
+
+def test_point_mass_zmp_equals_the_numpy_formula_on_uneven_times():
+    from humanoid.balance import _end_stencils
+
+    rng = np.random.default_rng(8)
+    for T in (3, 4, 50):
+        t = np.cumsum(rng.uniform(0.005, 0.03, T))
+        seg = rng.normal(size=(T, 7, 3)) * 0.05 + [0, 1, 0]
+        m = rng.uniform(0.5, 10, 7)
+        gh = rng.normal(size=T) * 0.01
+        sums = kernels.zmp_sums(t, seg, m, 9.81, gh, *_end_stencils(t))
+        np.testing.assert_allclose(sums[:, :2] / sums[:, 2:], _numpy_zmp(t, seg, m, 9.81, gh), rtol=0, atol=1e-12)
+        # sums over two parts of the body add up to the whole
+        part = kernels.zmp_sums(t, seg[:, :3], m[:3], 9.81, gh, *_end_stencils(t))
+        rest = kernels.zmp_sums(t, seg[:, 3:], m[3:], 9.81, gh, *_end_stencils(t))
+        np.testing.assert_allclose(part + rest, sums, rtol=1e-13, atol=1e-12)
+
+
+def test_fk_kernel_flat_frames_and_points():
+    """The raw kernels on (N, J) arrays: a three-joint chain by hand."""
+    parents = np.array([-1, 0, 1])
+    off = np.array([[0, 0, 0], [0, 1.0, 0], [1.0, 0, 0]])
+    q90z = quat.from_axis_angle([0, 0, 1], np.pi / 2)
+    lr = np.stack([quat.IDENTITY, q90z, quat.IDENTITY])[None]
+    wr, wp = kernels.fk(lr, np.array([[1.0, 2.0, 3.0]]), parents, off)
+    np.testing.assert_allclose(wp[0], [[1, 2, 3], [1, 3, 3], [1, 4, 3]], atol=1e-15)
+    pts = kernels.points(wr, wp, np.array([2, 1]), np.array([[1.0, 0, 0], [0, 0, 2.0]]))
+    np.testing.assert_allclose(pts[0], [[1, 5, 3], [1, 3, 5]], atol=1e-15)
