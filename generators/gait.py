@@ -213,6 +213,19 @@ class FootTrack:
     def with_lift(self, lift) -> "FootTrack":
         return replace(self, lift=np.broadcast_to(np.asarray(lift, float), self.lift.shape).copy())
 
+    def relift(self, pose: "FootPose", t, lift) -> tuple["FootTrack", "FootPose"]:
+        """This track with other swing lifts, and its pose at times ``t`` from ``pose`` (this
+        track's, at the same times) without evaluating it again: a lift only raises the
+        ankle by ``lift[k] @ lift_bumps(τ)`` over swing ``k``, the foot's rotation unchanged."""
+        new = self.with_lift(lift)
+        t = np.atleast_1d(np.asarray(t, dtype=np.float64))
+        sw = pose.in_swing
+        k = np.searchsorted(np.array([s.t_on for s in self.stances]), t[sw], side="right") - 1
+        d = np.sum((new.lift - self.lift)[k].T * lift_bumps(pose.swing_phase[sw]), axis=0)
+        ankle = pose.ankle_pos.copy()
+        ankle[sw, 1] += d
+        return new, replace(pose, ankle_pos=ankle)
+
     # ------------------------------------------------------------------ stance geometry
     def _table(self) -> dict:
         """The stances as arrays (one entry per stance), for evaluation without a loop over steps."""

@@ -246,8 +246,7 @@ def generate_walk(plan, skeleton: Skeleton, options: WalkOptions | None = None) 
     def build(root_xz, tracks, poses, tune=False):
         root_y = _root_height(body, poses, signals, root_xz, fps)
         if tune:
-            tracks = _tune_lift(body, tracks, t, signals, root_xz, root_y, opts, terrain)
-            poses = {s: tracks[s].evaluate(t) for s in tracks}
+            tracks, poses = _tune_lift(body, tracks, poses, t, signals, root_xz, root_y, opts, terrain)
             root_y = _root_height(body, poses, signals, root_xz, fps)
         root = np.column_stack((root_xz[:, 0], root_y, root_xz[:, 1]))
         leg_rots = legs.solve(root, poses)
@@ -525,7 +524,7 @@ def _root_height(body: _Body, poses, signals, root_xz, fps):
 
 
 # ---------------------------------------------------------------------- swing tuning
-def _tune_lift(body: _Body, tracks, t, signals, root_xz, root_y, opts: WalkOptions, ground):
+def _tune_lift(body: _Body, tracks, poses, t, signals, root_xz, root_y, opts: WalkOptions, ground):
     """Per swing, the two lift heights (gait.py): the mid-swing one brings the toes to
     ``target_toe_clearance`` under the body, then the early one gives the target peak knee
     flexion while keeping the early toe clearance above ``min_toe_clearance``.
@@ -539,19 +538,18 @@ def _tune_lift(body: _Body, tracks, t, signals, root_xz, root_y, opts: WalkOptio
     from .gait import lift_bumps
 
     _, _, hip_off = _hip_offsets(body, signals)
-    new = {}
+    new, new_poses = {}, {}
     for side, tr in tracks.items():
         m = tr.model
         swings = tr.swing_intervals()
         if not swings:
-            new[side] = tr
+            new[side], new_poses[side] = tr, poses[side]
             continue
-        in_swing = np.zeros(t.size, dtype=bool)
-        for a, b in swings:
-            in_swing |= (t > a) & (t < b)
+        in_swing = poses[side].in_swing
         ts = t[in_swing]
         hip = (np.column_stack((root_xz[:, 0], root_y, root_xz[:, 1])) + hip_off[side])[in_swing]
-        pose = tr.with_lift(np.zeros_like(tr.lift)).evaluate(ts)
+        _, pose = tr.relift(poses[side], t, 0.0)  # the swings without lift
+        pose = _frames(pose, in_swing)
         bumps = lift_bumps(np.nan_to_num(pose.swing_phase))  # (2, n): early, mid
         d_xz2 = np.sum((hip - pose.ankle_pos)[:, [0, 2]] ** 2, -1)
         d_y = hip[:, 1] - pose.ankle_pos[:, 1]
@@ -599,8 +597,15 @@ def _tune_lift(body: _Body, tracks, t, signals, root_xz, root_y, opts: WalkOptio
             ok = clear >= need
             h_clear = float(np.interp(need, clear, earlies)) if ok.any() and not ok[0] else (earlies[0] if ok.all() else earlies[-1])
             lifts[k, 0] = max(h_knee, h_clear)
-        new[side] = tr.with_lift(lifts)
-    return new
+        new[side], new_poses[side] = tr.relift(poses[side], t, lifts)
+    return new, new_poses
+
+
+def _frames(pose, sel):
+    """A foot pose at some of its frames."""
+    from dataclasses import fields, replace
+
+    return replace(pose, **{f.name: getattr(pose, f.name)[sel] for f in fields(pose)})
 
 
 def _sole_clearance(body: _Body, side: str, pose, ground, *, heel: bool) -> np.ndarray:
