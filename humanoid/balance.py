@@ -575,7 +575,61 @@ def _debounce(mask: np.ndarray, min_frames: int) -> np.ndarray:
     return out
 
 
+class _Posed:
+    """A clip posed on a skeleton: world transforms, and lazily the segment centres of mass,
+    the whole-body CoM, site positions and support polygons, each computed once.
+    :func:`evaluate` shares one across all its checks (see :func:`_posed`)."""
+
+    def __init__(self, skeleton: Skeleton, clip):
+        self.skeleton, self.clip = skeleton, clip
+        self.world = tuple(_read_only(a) for a in _world_fk(skeleton, clip))
+        self._cache: dict = {}
+
+    def _get(self, key, make):
+        if key not in self._cache:
+            self._cache[key] = _read_only(make())  # shared between checks: nobody may write
+        return self._cache[key]
+
+    @property
+    def com(self) -> np.ndarray:
+        return self._get("com", lambda: self.skeleton.center_of_mass(*self.world))
+
+    @property
+    def segments(self) -> np.ndarray:
+        return self._get("seg", lambda: self.skeleton.segment_com_positions(*self.world))
+
+    def sites(self, sites) -> np.ndarray:
+        names = tuple(x if isinstance(x, str) else x.name for x in sites)
+        return self._get(("sites", names), lambda: self.skeleton.site_positions(*self.world, sites))
+
+    def polygons(self, schedule: "ContactSchedule") -> "SupportPolygons":
+        key = ("polygons", id(schedule))
+        hit = self._cache.get(key)
+        if hit is None or hit[0] is not schedule:
+            hit = self._cache[key] = (schedule, _polygons_from(self.sites(schedule.sites)[..., [0, 2]], schedule.contact))
+        return hit[1]
+
+
+def _read_only(a: np.ndarray) -> np.ndarray:
+    a.setflags(write=False)
+    return a
+
+
+_SHARED: dict = {}  # id(clip) -> _Posed, while evaluate() runs on that clip
+
+
+def _posed(skeleton: Skeleton, clip) -> _Posed:
+    hit = _SHARED.get(id(clip))
+    if hit is not None and hit.clip is clip and hit.skeleton is skeleton:
+        return hit
+    return _Posed(skeleton, clip)
+
+
 def _world(skeleton: Skeleton, clip) -> tuple[np.ndarray, np.ndarray]:
+    return _posed(skeleton, clip).world
+
+
+def _world_fk(skeleton: Skeleton, clip) -> tuple[np.ndarray, np.ndarray]:
     rot = np.asarray(clip.local_rot)
     if rot.ndim != 3 or rot.shape[1] != skeleton.num_joints:
         raise ValueError(
@@ -661,8 +715,7 @@ def detect_contacts(
     ground = Ground() if ground is None else ground
     soles = _sole_sites(skeleton)
     t = _times(clip)
-    world_rot, world_pos = _world(skeleton, clip)
-    pos = skeleton.site_positions(world_rot, world_pos, soles)  # (T, S, 3)
+    pos = _posed(skeleton, clip).sites(soles)  # (T, S, 3)
     h = pos[..., 1] - ground.height(pos)
     if t.size > 1:
         vel = np.gradient(pos[..., [0, 2]], t, axis=0)
@@ -970,9 +1023,10 @@ def contact_checks(
     t = _times(clip)
     T = t.size
     _check_schedule(skeleton, schedule, T)
-    world_rot, world_pos = _world(skeleton, clip)
+    posed = _posed(skeleton, clip)
+    world_rot, world_pos = posed.world
     sites = schedule.sites
-    pos = skeleton.site_positions(world_rot, world_pos, sites)  # (T, S, 3)
+    pos = posed.sites(sites)  # (T, S, 3)
     h = pos[..., 1] - ground.height(pos)
     xz = pos[..., [0, 2]]
     c = schedule.contact
@@ -1004,7 +1058,7 @@ def contact_checks(
 
     # (c) nothing below the ground: every joint and every site
     all_sites = skeleton.sites
-    pts = world_pos if not all_sites else np.concatenate((world_pos, skeleton.site_positions(world_rot, world_pos)), axis=1)
+    pts = world_pos if not all_sites else np.concatenate((world_pos, posed.sites(all_sites)), axis=1)
     names = list(skeleton.names) + [s.name for s in all_sites]
     hh = pts[..., 1] - ground.height(pts)
     f, k = np.unravel_index(int(np.argmin(hh)), hh.shape)
@@ -1062,7 +1116,7 @@ def contact_checks(
 
 def com_trajectory(skeleton: Skeleton, clip: "Clip") -> np.ndarray:
     """Whole-body centre of mass per frame, ``(T, 3)``, from the segment masses."""
-    return skeleton.center_of_mass(*_world(skeleton, clip))
+    return _posed(skeleton, clip).com
 
 
 def _second_derivative(t: np.ndarray, f: np.ndarray) -> np.ndarray:
@@ -1138,7 +1192,7 @@ def zmp_multibody(skeleton: Skeleton, clip: "Clip", *, g: float = G, ground_heig
     t = _times(clip)
     if skeleton.total_mass <= 0:
         raise HumanoidError(f"skeleton {skeleton.name!r} has no segment masses; cannot compute a ZMP")
-    seg = skeleton.segment_com_positions(*_world(skeleton, clip))  # (T, J, 3)
+    seg = _posed(skeleton, clip).segments  # (T, J, 3)
     return zmp_of_points(t, seg, skeleton.mass, g=g, ground_height=ground_height)
 
 
@@ -1235,9 +1289,7 @@ def support_polygons(skeleton: Skeleton, clip: "Clip", schedule: ContactSchedule
     """
     T = _times(clip).size
     _check_schedule(skeleton, schedule, T)
-    world_rot, world_pos = _world(skeleton, clip)
-    pos = skeleton.site_positions(world_rot, world_pos, schedule.sites)
-    return _polygons_from(pos[..., [0, 2]], schedule.contact)
+    return _posed(skeleton, clip).polygons(schedule)
 
 
 def capture_point(com, com_vel, *, g: float = G, height=None) -> np.ndarray:
@@ -1353,11 +1405,11 @@ def capture_points(
     schedule = detect_contacts(skeleton, clip, ground) if schedule is None else schedule
     t = _times(clip)
     _check_schedule(skeleton, schedule, t.size)
-    world_rot, world_pos = _world(skeleton, clip)
-    com = skeleton.center_of_mass(world_rot, world_pos)
+    posed = _posed(skeleton, clip)
+    com = posed.com
     vel = _velocity(t, com)
-    pos = skeleton.site_positions(world_rot, world_pos, schedule.sites)
-    support = _polygons_from(pos[..., [0, 2]], schedule.contact)
+    pos = posed.sites(schedule.sites)
+    support = posed.polygons(schedule)
     sh = _support_height(pos[..., 1], schedule.contact, ground.height(com))
     ev = _events(skeleton, schedule)
     pairs = sorted((int(f), foot) for foot, d in ev.feet.items() for f in d["hs"])
@@ -1405,11 +1457,11 @@ def balance_checks(
     t = _times(clip)
     T = t.size
     _check_schedule(skeleton, schedule, T)
-    world_rot, world_pos = _world(skeleton, clip)
-    com = skeleton.center_of_mass(world_rot, world_pos)
-    pos = skeleton.site_positions(world_rot, world_pos, schedule.sites)
+    posed = _posed(skeleton, clip)
+    com = posed.com
+    pos = posed.sites(schedule.sites)
     c = schedule.contact
-    support = _polygons_from(pos[..., [0, 2]], c)
+    support = posed.polygons(schedule)
     sh = _support_height(pos[..., 1], c, ground.height(com))
     zmp = zmp_multibody(skeleton, clip, g=g, ground_height=sh)
     d = support.signed_distance(zmp)
@@ -1745,13 +1797,14 @@ def gait_figures(
             cands = (val,) if isinstance(val, str) else tuple(val)
             raise UnknownJointError(cands[0], list(skeleton.names) + [s.name for s in skeleton.sites])
         ref[key] = r
-    world_rot, world_pos = _world(skeleton, clip)
+    posed = _posed(skeleton, clip)
+    world_rot, world_pos = posed.world
     P = {k: _point(skeleton, world_rot, world_pos, r[1]) for k, r in ref.items() if r is not None}
     rest_rot, rest_pos = skeleton.rest_pose()
     R = {k: _point(skeleton, rest_rot, rest_pos, r[1]) for k, r in ref.items() if r is not None}
     notes = []
     if skeleton.total_mass > 0:
-        com = skeleton.center_of_mass(world_rot, world_pos)
+        com = posed.com
         com_name = "CoM"
     else:
         com = P["pelvis"] if "pelvis" in P else world_pos[:, 0]
@@ -1807,7 +1860,7 @@ def gait_figures(
             f"gait figures need two feet, one per leg; found feet {sorted(ev.feet)} matched to legs {side_of_foot}"
         )
 
-    pos = skeleton.site_positions(world_rot, world_pos, sites)
+    pos = posed.sites(sites)
     h = pos[..., 1] - ground.height(pos)
     deg = 180.0 / np.pi
     samples: dict[str, list] = {k: [] for k in _NORMS}
@@ -2022,6 +2075,14 @@ def evaluate(
         (skipped, with a note, when the clip has no two-footed gait to measure).
     """
     ground = Ground() if ground is None else ground
+    _SHARED[id(clip)] = _Posed(skeleton, clip)  # one posing for all the checks below
+    try:
+        return _evaluate(skeleton, clip, schedule, ground, g, joints)
+    finally:
+        _SHARED.pop(id(clip), None)
+
+
+def _evaluate(skeleton, clip, schedule, ground, g, joints) -> Report:
     notes = []
     if schedule is None:
         schedule = detect_contacts(skeleton, clip, ground)
