@@ -305,16 +305,7 @@ def _signed_distance_batch(p: np.ndarray, verts: np.ndarray, count: np.ndarray) 
     T, K, _ = verts.shape
     if K == 0:
         return np.full(T, np.nan)
-    v0 = verts[:, :1, :]
-    k = np.arange(K)
-    v = np.where((k[None, :] < count[:, None])[..., None], verts, v0)  # pad with the first vertex
-    nxt = np.where(k[None, :] + 1 < count[:, None], k[None, :] + 1, 0)
-    w = np.take_along_axis(v, nxt[..., None], axis=1)
-    pe = p[:, None, :]
-    d = np.min(_segment_distance(pe, v, w), axis=-1)
-    inside = (count >= 3) & np.all(_cross2(w - v, pe - v) >= 0.0, axis=-1)
-    out = np.where(inside, -d, d)
-    return np.where(count > 0, out, np.nan)
+    return kernels.polygon_distances(p, verts, count)
 
 
 # ============================================================================ ground

@@ -15,7 +15,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-__all__ = ["fk", "fk_subtree", "hulls", "leg_ik", "points", "zmp_sums"]
+__all__ = ["fk", "fk_subtree", "hulls", "leg_ik", "points", "polygon_distances", "zmp_sums"]
 
 _jit = nb.njit(cache=True, nogil=True, fastmath=False, boundscheck=False, error_model="numpy")
 
@@ -219,6 +219,42 @@ def hulls(pts: np.ndarray, active: np.ndarray, tol: float):
     count = np.empty(T, dtype=np.int64)
     _hulls(p, np.ascontiguousarray(active, dtype=np.bool_), float(tol), order, count)
     return order, count
+
+
+@_jit
+def _poly_dist(p, verts, count, out):
+    T = p.shape[0]
+    for f in range(T):
+        n = count[f]
+        if n == 0:
+            out[f] = np.nan
+            continue
+        px, pz = p[f, 0], p[f, 1]
+        best = np.inf
+        inside = n >= 3
+        for k in range(n):
+            ax, az = verts[f, k, 0], verts[f, k, 1]
+            kn = k + 1 if k + 1 < n else 0
+            bx, bz = verts[f, kn, 0], verts[f, kn, 1]
+            abx, abz = bx - ax, bz - az
+            apx, apz = px - ax, pz - az
+            den = abx * abx + abz * abz
+            u = (apx * abx + apz * abz) / (den if den > 0 else 1.0)
+            u = min(max(u, 0.0), 1.0)
+            dx, dz = apx - u * abx, apz - u * abz
+            best = min(best, np.sqrt(dx * dx + dz * dz))
+            if abx * apz - abz * apx < 0.0:
+                inside = False
+        out[f] = -best if inside else best
+
+
+def polygon_distances(p, verts, count) -> np.ndarray:
+    """Signed distance ``(T,)`` of one point per frame ``p (T, 2)`` to that frame's convex
+    counter-clockwise polygon ``verts[f, :count[f]]`` (``(T, K, 2)``): negative inside, the
+    distance to the nearest edge; NaN for a frame without vertices."""
+    out = np.empty(np.shape(p)[0])
+    _poly_dist(_c(p), _c(verts), np.ascontiguousarray(count, dtype=np.int64), out)
+    return out
 
 
 @_jit
