@@ -672,7 +672,7 @@ class _LegModel:
     """
 
     def __init__(self, body: _Body, upper: np.ndarray, t, g: float, ground_height):
-        from humanoid.balance import _end_stencils, _second_derivative
+        from humanoid.balance import _end_stencils
 
         skel = body.skel
         self.body, self.upper, self.t, self.g = body, upper, t, float(g)
@@ -691,13 +691,9 @@ class _LegModel:
             in_legs[joints] = True
         up = np.flatnonzero(~in_legs)
         r = skel.to_world(wr, wp, up, skel.com[up])  # (T, Ju, 3) from the root
-        m = skel.mass[up]
-        acc = _second_derivative(t, r)
-        self.M_u = float(m.sum())
-        self.S = np.einsum("tjk,j->tk", r, m)
-        self.A = np.einsum("tjk,j->tk", acc, m)
-        self.P = np.einsum("tj,tjk,j->tk", acc[..., 1], r[..., [0, 2]], m)
-        self.Q = np.einsum("tj,tjk,j->tk", r[..., 1], acc[..., [0, 2]], m)
+        mom = kernels.mass_moments(t, r, skel.mass[up], *self.stencils)
+        self.M_u = float(skel.mass[up].sum())
+        self.S, self.A, self.P, self.Q = mom[:, 0:3], mom[:, 3:6], mom[:, 6:8], mom[:, 8:10]
 
     def solve(self, root, poses) -> dict:
         """Per side, the local rotations ``(T, n, 4)`` of the leg's joints for a root path and foot poses."""

@@ -15,7 +15,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-__all__ = ["fk", "fk_subtree", "hulls", "leg_ik", "points", "polygon_distances", "zmp_sums"]
+__all__ = ["fk", "fk_subtree", "hulls", "leg_ik", "mass_moments", "points", "polygon_distances", "zmp_sums"]
 
 _jit = nb.njit(cache=True, nogil=True, fastmath=False, boundscheck=False, error_model="numpy")
 
@@ -258,31 +258,40 @@ def polygon_distances(p, verts, count) -> np.ndarray:
 
 
 @_jit
+def _accel(t, seg, f, j, w0, w1, acc):
+    """Second time derivative of ``seg[:, j]`` at frame ``f`` into ``acc (3,)``: three-point
+    differences on non-uniform times inside, the one-sided stencils ``w0`` / ``w1`` at the ends."""
+    T, n = seg.shape[0], w0.size
+    if f == 0:
+        for d in range(3):
+            a = 0.0
+            for i in range(n):
+                a += w0[i] * seg[i, j, d]
+            acc[d] = a
+    elif f == T - 1:
+        for d in range(3):
+            a = 0.0
+            for i in range(n):
+                a += w1[i] * seg[T - n + i, j, d]
+            acc[d] = a
+    else:
+        h1 = t[f] - t[f - 1]
+        h2 = t[f + 1] - t[f]
+        c = 2.0 / (h1 * h2 * (h1 + h2))
+        for d in range(3):
+            acc[d] = c * (h1 * seg[f + 1, j, d] - (h1 + h2) * seg[f, j, d] + h2 * seg[f - 1, j, d])
+
+
+@_jit
 def _zmp_sums(t, seg, m, g, gh, w0, w1, out):
     T, J = seg.shape[0], seg.shape[1]
-    n = w0.size
     acc = np.empty(3)
     for f in range(T):
         num_x = 0.0
         num_z = 0.0
         den = 0.0
-        if 0 < f < T - 1:
-            h1 = t[f] - t[f - 1]
-            h2 = t[f + 1] - t[f]
-            c = 2.0 / (h1 * h2 * (h1 + h2))
         for j in range(J):
-            for d in range(3):
-                if f == 0:
-                    a = 0.0
-                    for i in range(n):
-                        a += w0[i] * seg[i, j, d]
-                elif f == T - 1:
-                    a = 0.0
-                    for i in range(n):
-                        a += w1[i] * seg[T - n + i, j, d]
-                else:
-                    a = c * (h1 * seg[f + 1, j, d] - (h1 + h2) * seg[f, j, d] + h2 * seg[f - 1, j, d])
-                acc[d] = a
+            _accel(t, seg, f, j, w0, w1, acc)
             w = m[j] * (g + acc[1])
             hgt = seg[f, j, 1] - gh[f]
             den += w
@@ -301,6 +310,38 @@ def zmp_sums(t, seg, m, g: float, ground_height, w_first, w_last) -> np.ndarray:
     is ``(sum_x, sum_z) / den``; sums over parts of a body add."""
     out = np.empty((seg.shape[0], 3))
     _zmp_sums(_c(t), _c(seg), _c(m), float(g), _c(ground_height), _c(w_first), _c(w_last), out)
+    return out
+
+
+@_jit
+def _moments(t, seg, m, w0, w1, out):
+    T, J = seg.shape[0], seg.shape[1]
+    acc = np.empty(3)
+    for f in range(T):
+        for c in range(10):
+            out[f, c] = 0.0
+        for j in range(J):
+            _accel(t, seg, f, j, w0, w1, acc)
+            x, y, z = seg[f, j, 0], seg[f, j, 1], seg[f, j, 2]
+            mj = m[j]
+            out[f, 0] += mj * x
+            out[f, 1] += mj * y
+            out[f, 2] += mj * z
+            out[f, 3] += mj * acc[0]
+            out[f, 4] += mj * acc[1]
+            out[f, 5] += mj * acc[2]
+            out[f, 6] += mj * acc[1] * x
+            out[f, 7] += mj * acc[1] * z
+            out[f, 8] += mj * y * acc[0]
+            out[f, 9] += mj * y * acc[2]
+
+
+def mass_moments(t, seg, m, w_first, w_last) -> np.ndarray:
+    """Per-frame moments ``(T, 10)`` of masses ``m (J,)`` on paths ``seg (T, J, 3)``:
+    ``Σ m r`` (3), ``Σ m r̈`` (3), ``Σ m r̈_y r_x``, ``Σ m r̈_y r_z``, ``Σ m r_y r̈_x``,
+    ``Σ m r_y r̈_z``, accelerations as in :func:`zmp_sums` (T ≥ 3)."""
+    out = np.empty((seg.shape[0], 10))
+    _moments(_c(t), _c(seg), _c(m), _c(w_first), _c(w_last), out)
     return out
 
 

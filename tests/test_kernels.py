@@ -81,3 +81,20 @@ def test_fk_kernel_flat_frames_and_points():
     np.testing.assert_allclose(wp[0], [[1, 2, 3], [1, 3, 3], [1, 4, 3]], atol=1e-15)
     pts = kernels.points(wr, wp, np.array([2, 1]), np.array([[1.0, 0, 0], [0, 0, 2.0]]))
     np.testing.assert_allclose(pts[0], [[1, 5, 3], [1, 3, 5]], atol=1e-15)
+
+
+def test_mass_moments_equal_their_sums():
+    from humanoid.balance import _end_stencils
+
+    rng = np.random.default_rng(9)
+    t = np.cumsum(rng.uniform(0.005, 0.03, 40))
+    r = rng.normal(size=(40, 6, 3))
+    m = rng.uniform(0.5, 5, 6)
+    acc = _second_derivative(t, r)
+    got = kernels.mass_moments(t, r, m, *_end_stencils(t))
+    want = np.column_stack((
+        np.einsum("tjk,j->tk", r, m), np.einsum("tjk,j->tk", acc, m),
+        np.einsum("tj,tjk,j->tk", acc[..., 1], r[..., [0, 2]], m),
+        np.einsum("tj,tjk,j->tk", r[..., 1], acc[..., [0, 2]], m),
+    ))
+    np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-9)
