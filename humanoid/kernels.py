@@ -18,9 +18,10 @@ import numpy as np
 __all__ = ["fk", "fk_subtree", "hulls", "leg_ik", "mass_moments", "points", "polygon_distances", "zmp_sums"]
 
 _jit = nb.njit(cache=True, nogil=True, fastmath=False, boundscheck=False, error_model="numpy")
+_inline = nb.njit(cache=True, nogil=True, fastmath=False, boundscheck=False, error_model="numpy", inline="always")
 
 
-@_jit
+@_inline
 def _rotate(w, x, y, z, vx, vy, vz):
     """``q v q⁻¹`` for a unit quaternion: ``t = 2 u × v``, ``v' = v + w t + u × t``."""
     tx = 2.0 * (y * vz - z * vy)
@@ -29,7 +30,7 @@ def _rotate(w, x, y, z, vx, vy, vz):
     return vx + w * tx + (y * tz - z * ty), vy + w * ty + (z * tx - x * tz), vz + w * tz + (x * ty - y * tx)
 
 
-@_jit
+@_inline
 def _qmul(aw, ax, ay, az, bw, bx, by, bz):
     return (
         aw * bw - ax * bx - ay * by - az * bz,
@@ -257,46 +258,46 @@ def polygon_distances(p, verts, count) -> np.ndarray:
     return out
 
 
-@_jit
-def _accel(t, seg, f, j, w0, w1, acc):
-    """Second time derivative of ``seg[:, j]`` at frame ``f`` into ``acc (3,)``: three-point
-    differences on non-uniform times inside, the one-sided stencils ``w0`` / ``w1`` at the ends."""
-    T, n = seg.shape[0], w0.size
-    if f == 0:
+@_inline
+def _accel_row(t, seg, f, w0, w1, acc):
+    """Second time derivatives of every path ``seg[:, j]`` at frame ``f`` into ``acc (J, 3)``:
+    three-point differences on non-uniform times inside (as
+    ``humanoid.balance._second_derivative`` writes them), the one-sided stencils ``w0`` /
+    ``w1`` at the first and last frames."""
+    T, J = seg.shape[0], seg.shape[1]
+    if f == 0 or f == T - 1:
+        w = w0 if f == 0 else w1
+        base = 0 if f == 0 else T - w.size
+        for j in range(J):
+            for d in range(3):
+                a = 0.0
+                for i in range(w.size):
+                    a += w[i] * seg[base + i, j, d]
+                acc[j, d] = a
+        return
+    h1 = t[f] - t[f - 1]
+    h2 = t[f + 1] - t[f]
+    c = h1 * h2 * (h1 + h2)
+    for j in range(J):
         for d in range(3):
-            a = 0.0
-            for i in range(n):
-                a += w0[i] * seg[i, j, d]
-            acc[d] = a
-    elif f == T - 1:
-        for d in range(3):
-            a = 0.0
-            for i in range(n):
-                a += w1[i] * seg[T - n + i, j, d]
-            acc[d] = a
-    else:
-        h1 = t[f] - t[f - 1]
-        h2 = t[f + 1] - t[f]
-        c = 2.0 / (h1 * h2 * (h1 + h2))
-        for d in range(3):
-            acc[d] = c * (h1 * seg[f + 1, j, d] - (h1 + h2) * seg[f, j, d] + h2 * seg[f - 1, j, d])
+            acc[j, d] = 2.0 * (h1 * seg[f + 1, j, d] - (h1 + h2) * seg[f, j, d] + h2 * seg[f - 1, j, d]) / c
 
 
 @_jit
 def _zmp_sums(t, seg, m, g, gh, w0, w1, out):
     T, J = seg.shape[0], seg.shape[1]
-    acc = np.empty(3)
+    acc = np.empty((J, 3))
     for f in range(T):
+        _accel_row(t, seg, f, w0, w1, acc)
         num_x = 0.0
         num_z = 0.0
         den = 0.0
         for j in range(J):
-            _accel(t, seg, f, j, w0, w1, acc)
-            w = m[j] * (g + acc[1])
+            w = m[j] * (g + acc[j, 1])
             hgt = seg[f, j, 1] - gh[f]
             den += w
-            num_x += w * seg[f, j, 0] - m[j] * hgt * acc[0]
-            num_z += w * seg[f, j, 2] - m[j] * hgt * acc[2]
+            num_x += w * seg[f, j, 0] - m[j] * hgt * acc[j, 0]
+            num_z += w * seg[f, j, 2] - m[j] * hgt * acc[j, 2]
         out[f, 0] = num_x
         out[f, 1] = num_z
         out[f, 2] = den
@@ -316,24 +317,26 @@ def zmp_sums(t, seg, m, g: float, ground_height, w_first, w_last) -> np.ndarray:
 @_jit
 def _moments(t, seg, m, w0, w1, out):
     T, J = seg.shape[0], seg.shape[1]
-    acc = np.empty(3)
+    acc = np.empty((J, 3))
     for f in range(T):
-        for c in range(10):
-            out[f, c] = 0.0
+        _accel_row(t, seg, f, w0, w1, acc)
+        sx = sy = sz = qx = qy = qz = px = pz = rx = rz = 0.0
         for j in range(J):
-            _accel(t, seg, f, j, w0, w1, acc)
+            ax, ay, az = acc[j, 0], acc[j, 1], acc[j, 2]
             x, y, z = seg[f, j, 0], seg[f, j, 1], seg[f, j, 2]
             mj = m[j]
-            out[f, 0] += mj * x
-            out[f, 1] += mj * y
-            out[f, 2] += mj * z
-            out[f, 3] += mj * acc[0]
-            out[f, 4] += mj * acc[1]
-            out[f, 5] += mj * acc[2]
-            out[f, 6] += mj * acc[1] * x
-            out[f, 7] += mj * acc[1] * z
-            out[f, 8] += mj * y * acc[0]
-            out[f, 9] += mj * y * acc[2]
+            sx += mj * x
+            sy += mj * y
+            sz += mj * z
+            qx += mj * ax
+            qy += mj * ay
+            qz += mj * az
+            px += mj * ay * x
+            pz += mj * ay * z
+            rx += mj * y * ax
+            rz += mj * y * az
+        out[f, 0], out[f, 1], out[f, 2], out[f, 3], out[f, 4] = sx, sy, sz, qx, qy
+        out[f, 5], out[f, 6], out[f, 7], out[f, 8], out[f, 9] = qz, px, pz, rx, rz
 
 
 def mass_moments(t, seg, m, w_first, w_last) -> np.ndarray:
@@ -346,7 +349,7 @@ def mass_moments(t, seg, m, w_first, w_last) -> np.ndarray:
 
 
 # ---------------------------------------------------------------------- leg IK
-@_jit
+@_inline
 def _frame_y_x(px, py, pz, sx, sy, sz):
     """:func:`humanoid.ik.frame_from_axes` with ``primary_axis=1``, ``secondary_axis=0``:
     the rotation whose +Y column is ``p`` and +X column is ``s`` made orthogonal to it
