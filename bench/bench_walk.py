@@ -11,6 +11,7 @@ Prints the absolute time, each stage's share, and the ratio.
 from __future__ import annotations
 
 import argparse
+import gc
 import os
 import sys
 import tempfile
@@ -31,6 +32,7 @@ from humanoid.usd import write_usd  # noqa: E402
 
 def pipeline(steps: int, fps: float, path: str, skin: bool) -> dict:
     stages = {}
+    gc.collect()
     t0 = time.perf_counter()
     skel = rigs.load("default")
     leg = float(skel.bone_lengths[skel.index("l_knee")] + skel.bone_lengths[skel.index("l_talocrural")])
@@ -52,19 +54,20 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=100)
     ap.add_argument("--fps", type=float, default=60.0)
-    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--skin", action="store_true", help="include the skinned body (the bare writer gets the mesh too)")
     args = ap.parse_args(argv)
     with tempfile.TemporaryDirectory() as work:
-        ours_path = os.path.join(work, "walk.usdc")
-        bare_path = os.path.join(work, "bare.usdc")
         runs = []
         bare_times = []
-        for _ in range(args.repeat):
-            runs.append(pipeline(args.steps, args.fps, ours_path, args.skin))
+        for i in range(args.repeat):
+            # each run writes a new file, ours and bare alike: writing over an existing file
+            # costs a data flush on ext4 (rename over a file forces its blocks out)
+            runs.append(pipeline(args.steps, args.fps, os.path.join(work, f"walk{i}.usdc"), args.skin))
             arrays = bare_arrays(runs[-1]["clip"], args.skin)
+            gc.collect()
             t = time.perf_counter()
-            bare_write(bare_path, arrays)
+            bare_write(os.path.join(work, f"bare{i}.usdc"), arrays)
             bare_times.append(time.perf_counter() - t)
         best = min(runs, key=lambda r: r["total"])
         bare = min(bare_times)

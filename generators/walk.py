@@ -239,8 +239,11 @@ def generate_walk(plan, skeleton: Skeleton, options: WalkOptions | None = None) 
     # its keys, so every pass below measures the very upper body the clip will have.
     key_idx = _key_frames(t, tracks, opts)
     kt = t[key_idx]
-    upper_keys = _upper_body(body, signals)[key_idx]
-    upper = interp.squad(kt, upper_keys, t, clamp=True)
+    upper_keys = _upper_body(body, signals, key_idx)
+    moving = np.flatnonzero(np.any(upper_keys != upper_keys[:1], axis=(0, 2)))  # the others hold their key
+    upper = np.empty((T,) + upper_keys.shape[1:])
+    upper[:] = upper_keys[0]
+    upper[:, moving] = interp.squad(kt, upper_keys[:, moving], t, clamp=True)
     legs = _LegModel(body, upper, t, g, support_height)
 
     def build(root_xz, tracks, poses, tune=False):
@@ -249,8 +252,8 @@ def generate_walk(plan, skeleton: Skeleton, options: WalkOptions | None = None) 
             tracks, poses = _tune_lift(body, tracks, poses, t, signals, root_xz, root_y, opts, terrain)
             root_y = _root_height(body, poses, signals, root_xz, fps)
         root = np.column_stack((root_xz[:, 0], root_y, root_xz[:, 1]))
-        leg_rots = legs.solve(root, poses)
-        return (root, leg_rots), legs.balance(root, leg_rots), tracks, poses
+        leg_rots, com, zmp = legs.run(root, poses)
+        return (root, leg_rots), (com, zmp), tracks, poses
 
     # 1. the body's CoM onto the planned CoM (the offset between pelvis and CoM depends on the pose)
     for it in range(3):
@@ -477,12 +480,16 @@ def _foot_yaw(q):
 
 # ---------------------------------------------------------------------- pelvis height
 def _hip_offsets(body: _Body, signals):
-    q_root = quat.mul(_ry(signals["heading"]), _axis_rot(2, signals["roll"]))
-    q_sacro = _sacro_rot(signals, body)
-    out = {}
-    for side in ("left", "right"):
-        out[side] = quat.rotate(q_root, body.sacro_off + quat.rotate(q_sacro, body.hip_off[side]))
-    return q_root, q_sacro, out
+    """Root and pelvis rotations ``(T, 4)`` from the signals, and each hip joint's offset
+    from the root ``(T, 3)``; the same on every pass, so measured once per signals."""
+    if "_hips" not in signals:
+        q_root = quat.mul(_ry(signals["heading"]), _axis_rot(2, signals["roll"]))
+        q_sacro = _sacro_rot(signals, body)
+        out = {}
+        for side in ("left", "right"):
+            out[side] = quat.rotate(q_root, body.sacro_off + quat.rotate(q_sacro, body.hip_off[side]))
+        signals["_hips"] = (q_root, q_sacro, out)
+    return signals["_hips"]
 
 
 def _sacro_rot(signals, body: _Body):
@@ -621,29 +628,31 @@ def _sole_clearance(body: _Body, side: str, pose, ground, *, heel: bool) -> np.n
 
 
 # ---------------------------------------------------------------------- the full-body pose
-def _upper_body(body: _Body, signals) -> np.ndarray:
-    """Local rotations ``(T, J, 4)`` of everything but the legs (at rest): root and pelvis,
-    spine, arms, fingers and head. They follow from the style signals alone, not from where
-    the pelvis is, so the generator poses them once and re-solves only the legs per pass."""
+def _upper_body(body: _Body, signals, frames) -> np.ndarray:
+    """Local rotations ``(F, J, 4)`` at some frames (indices) of everything but the legs (at
+    rest): root and pelvis, spine, arms, fingers and head. They follow from the style signals
+    alone, not from where the pelvis is, so the generator poses them once, at the keys, and
+    re-solves only the legs per pass."""
     skel = body.skel
-    T = signals["s"].shape[0]
+    T = len(frames)
     J = skel.num_joints
     local = np.empty((T, J, 4))
     local[:] = skel.rest_rotation
     q_root, q_sacro, _ = _hip_offsets(body, signals)
-    local[:, 0] = q_root
-    local[:, body.sacro] = q_sacro
+    local[:, 0] = q_root[frames]
+    local[:, body.sacro] = q_sacro[frames]
     opts = signals["opts"]
+    s_, lean_, heading = signals["s"][frames], signals["lean"][frames], signals["heading"][frames]
     # spine: counter-rotate the thorax against the pelvis, lean forward with speed
-    twist = opts.spine_counter_rotation * signals["s"] / max(len(body.spine_twist), 1)
+    twist = opts.spine_counter_rotation * s_ / max(len(body.spine_twist), 1)
     for j in body.spine_twist:
         local[:, j] = _ry(twist)
-    lean = signals["lean"] / max(len(body.lean), 1)
+    lean = lean_ / max(len(body.lean), 1)
     for j in body.lean:
         local[:, j] = quat.mul(_axis_rot(0, lean), local[:, j])
     # arms: swing opposite to the same-side leg
     for side, sign in (("left", 1.0), ("right", -1.0)):
-        flex = -sign * opts.arm_swing * signals["s"]  # left arm back at left heel strike
+        flex = -sign * opts.arm_swing * s_  # left arm back at left heel strike
         abd = sign * opts.arm_abduction
         local[:, body.shoulder[side]] = quat.mul(_axis_rot(0, -flex), _axis_rot(2, np.full(T, abd)))
         elbow = opts.elbow_flexion + opts.elbow_swing * flex / max(opts.arm_swing, 1e-9)
@@ -652,7 +661,7 @@ def _upper_body(body: _Body, signals) -> np.ndarray:
             local[:, j] = _axis_rot(2, np.full(T, -sign * opts.finger_curl))
     # head: level and facing the direction of travel, whatever the trunk does
     neck_rot, _ = skel.fk_joint(local, np.zeros((T, 3)), skel.parents[body.head])
-    local[:, body.head] = quat.mul(quat.conj(neck_rot), _ry(signals["heading"]))
+    local[:, body.head] = quat.mul(quat.conj(neck_rot), _ry(heading))
     return local
 
 
@@ -661,8 +670,9 @@ class _LegModel:
     the legs solved afresh for each pelvis path.
 
     Each leg is the subtree of its hip; its hip, knee and ankle come from analytic IK (the
-    knee bends towards the foot's levelled forward direction: ``ik.two_bone``, compiled),
-    the toes from the foot track; joints below them keep the upper pose's rotations.
+    knee bends towards the foot's levelled forward direction: ``ik.two_bone``), the toes
+    from the foot track; joints below them keep the upper pose's rotations
+    (``kernels.leg_chain``, compiled, also gives the leg's segment centres).
 
     The upper body only moves with the root ``R(t)``: its masses are at ``R + r_i(t)`` with
     ``r_i`` measured once. Second differences are linear, so its share of the point-mass
@@ -687,46 +697,33 @@ class _LegModel:
             base = int(skel.parents[m.hip])
             slots = np.array([-1 if skel.parents[j] == base else int(np.flatnonzero(joints == skel.parents[j])[0]) for j in joints])
             solved = [int(np.flatnonzero(joints == j)[0]) for j in (m.hip, m.knee, m.ankle, m.mtp)]
-            self.legs[side] = (joints, slots, solved, wr[:, base], wp[:, base])
+            self.legs[side] = (joints, slots, solved, np.ascontiguousarray(wr[:, base]), np.ascontiguousarray(wp[:, base]))
             in_legs[joints] = True
+        self.leg_mass = np.concatenate([skel.mass[v[0]] for v in self.legs.values()])
         up = np.flatnonzero(~in_legs)
         r = skel.to_world(wr, wp, up, skel.com[up])  # (T, Ju, 3) from the root
         mom = kernels.mass_moments(t, r, skel.mass[up], *self.stencils)
         self.M_u = float(skel.mass[up].sum())
         self.S, self.A, self.P, self.Q = mom[:, 0:3], mom[:, 3:6], mom[:, 6:8], mom[:, 8:10]
 
-    def solve(self, root, poses) -> dict:
-        """Per side, the local rotations ``(T, n, 4)`` of the leg's joints for a root path and foot poses."""
-        skel = self.body.skel
-        out = {}
-        for side, pose in poses.items():
-            m = self.body.feet[side]
-            joints, _, solved, pelvis_rot, pelvis_rel = self.legs[side]
-            rots = self.upper[:, joints]
-            rots[:, solved[0]], rots[:, solved[1]], rots[:, solved[2]] = kernels.leg_ik(
-                pelvis_rot, pelvis_rel + root, skel.rest_translation[m.hip], m.thigh, m.shank, pose.ankle_pos, pose.foot_rot
-            )
-            rots[:, solved[3]] = pose.toe_rot
-            out[side] = rots
-        return out
-
-    def _leg_masses(self, root, leg_rots):
-        skel = self.body.skel
-        segs, masses = [], []
-        for side, rots in leg_rots.items():
-            joints, slots, _, pelvis_rot, pelvis_rel = self.legs[side]
-            n = joints.size
-            wr, wp = kernels.fk_subtree(rots, np.arange(n), slots, skel.rest_translation[joints], pelvis_rot, pelvis_rel + root)
-            segs.append(kernels.points(wr, wp, np.arange(n), skel.com[joints]))
-            masses.append(skel.mass[joints])
-        return np.concatenate(segs, axis=1), np.concatenate(masses)
-
-    def balance(self, root, leg_rots):
-        """Whole-body centre of mass ``(T, 3)`` and point-mass ZMP ``(T, 2)`` (x, z) of a pass."""
+    def run(self, root, poses):
+        """One pass: per side the leg's local rotations ``(T, n, 4)`` for a root path and foot
+        poses, and the whole body's centre of mass ``(T, 3)`` and point-mass ZMP ``(T, 2)``."""
         from humanoid.balance import _second_derivative
 
-        seg, m = self._leg_masses(root, leg_rots)
-        legs = kernels.zmp_sums(self.t, seg, m, self.g, self.gh, *self.stencils)
+        skel = self.body.skel
+        seg = np.empty((root.shape[0], self.leg_mass.size, 3))
+        rots, col = {}, 0
+        for side, pose in poses.items():
+            m = self.body.feet[side]
+            joints, slots, solved, pelvis_rot, pelvis_rel = self.legs[side]
+            rots[side] = kernels.leg_chain(
+                pelvis_rot, pelvis_rel + root, skel.rest_translation[m.hip], m.thigh, m.shank, pose.ankle_pos,
+                pose.foot_rot, pose.toe_rot, slots, skel.rest_translation[joints], self.upper[0, joints],
+                skel.com[joints], solved, seg, col,
+            )
+            col += joints.size
+        legs = kernels.zmp_sums(self.t, seg, self.leg_mass, self.g, self.gh, *self.stencils)
         g, M, S, A, P, Q = self.g, self.M_u, self.S, self.A, self.P, self.Q
         R = root
         Ra = _second_derivative(self.t, R)
@@ -740,8 +737,8 @@ class _LegModel:
             )
         den = M * lift + A[:, 1] + legs[:, 2]
         zmp = (num + legs[:, :2]) / den[:, None]
-        com = (M * R + S + np.einsum("tjk,j->tk", seg, m)) / (M + m.sum())
-        return com, zmp
+        com = (M * R + S + np.einsum("tjk,j->tk", seg, self.leg_mass)) / (M + self.leg_mass.sum())
+        return rots, com, zmp
 
     def pose(self, leg_rots) -> np.ndarray:
         """The whole body's local rotations ``(T, J, 4)``."""

@@ -15,7 +15,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-__all__ = ["fk", "fk_subtree", "hulls", "leg_ik", "mass_moments", "points", "polygon_distances", "zmp_sums"]
+__all__ = ["fk", "fk_subtree", "hulls", "leg_chain", "leg_ik", "mass_moments", "points", "polygon_distances", "zmp_sums"]
 
 _jit = nb.njit(cache=True, nogil=True, fastmath=False, boundscheck=False, error_model="numpy")
 _inline = nb.njit(cache=True, nogil=True, fastmath=False, boundscheck=False, error_model="numpy", inline="always")
@@ -59,23 +59,28 @@ def _fk(lr, root, parents, offsets, wr, wp):
             wp[f, j, 2] = wp[f, p, 2] + rz
 
 
+@_inline
+def _chain_frame(lr, f, joints, slots, offsets, base_rot, base_pos, wr, wp):
+    """World rotations ``wr (n, 4)`` and positions ``wp (n, 3)`` at frame ``f`` of a chain of
+    joints (``lr[f, joints[k]]`` local, parent slot ``slots[k]`` or -1 for the base)."""
+    for k in range(joints.size):
+        p = slots[k]
+        if p < 0:
+            aw, ax, ay, az = base_rot[f, 0], base_rot[f, 1], base_rot[f, 2], base_rot[f, 3]
+            px, py, pz = base_pos[f, 0], base_pos[f, 1], base_pos[f, 2]
+        else:
+            aw, ax, ay, az = wr[p, 0], wr[p, 1], wr[p, 2], wr[p, 3]
+            px, py, pz = wp[p, 0], wp[p, 1], wp[p, 2]
+        j = joints[k]
+        wr[k, 0], wr[k, 1], wr[k, 2], wr[k, 3] = _qmul(aw, ax, ay, az, lr[f, j, 0], lr[f, j, 1], lr[f, j, 2], lr[f, j, 3])
+        rx, ry, rz = _rotate(aw, ax, ay, az, offsets[k, 0], offsets[k, 1], offsets[k, 2])
+        wp[k, 0], wp[k, 1], wp[k, 2] = px + rx, py + ry, pz + rz
+
+
 @_jit
 def _fk_sub(lr, joints, slots, offsets, base_rot, base_pos, wr, wp):
-    N, n = lr.shape[0], joints.size
-    for f in range(N):
-        for k in range(n):
-            p = slots[k]
-            if p < 0:
-                aw, ax, ay, az = base_rot[f, 0], base_rot[f, 1], base_rot[f, 2], base_rot[f, 3]
-                px, py, pz = base_pos[f, 0], base_pos[f, 1], base_pos[f, 2]
-            else:
-                aw, ax, ay, az = wr[f, p, 0], wr[f, p, 1], wr[f, p, 2], wr[f, p, 3]
-                px, py, pz = wp[f, p, 0], wp[f, p, 1], wp[f, p, 2]
-            j = joints[k]
-            bw, bx, by, bz = lr[f, j, 0], lr[f, j, 1], lr[f, j, 2], lr[f, j, 3]
-            wr[f, k, 0], wr[f, k, 1], wr[f, k, 2], wr[f, k, 3] = _qmul(aw, ax, ay, az, bw, bx, by, bz)
-            rx, ry, rz = _rotate(aw, ax, ay, az, offsets[k, 0], offsets[k, 1], offsets[k, 2])
-            wp[f, k, 0], wp[f, k, 1], wp[f, k, 2] = px + rx, py + ry, pz + rz
+    for f in range(lr.shape[0]):
+        _chain_frame(lr, f, joints, slots, offsets, base_rot, base_pos, wr[f], wp[f])
 
 
 @_jit
@@ -388,41 +393,104 @@ def _frame_y_x(px, py, pz, sx, sy, sz):
     return w / n, x / n, y / n, z / n
 
 
+@_inline
+def _leg_frame(pelvis_rot, pelvis_pos, hip_off, a, b, lo, hi, ankle_pos, foot_rot, f):
+    """Hip, knee and ankle local rotations at frame ``f`` (see :func:`leg_ik`)."""
+    qw, qx, qy, qz = pelvis_rot[f, 0], pelvis_rot[f, 1], pelvis_rot[f, 2], pelvis_rot[f, 3]
+    ox, oy, oz = _rotate(qw, qx, qy, qz, hip_off[0], hip_off[1], hip_off[2])
+    hx, hy, hz = pelvis_pos[f, 0] + ox, pelvis_pos[f, 1] + oy, pelvis_pos[f, 2] + oz
+    fw, fx, fy, fz = foot_rot[f, 0], foot_rot[f, 1], foot_rot[f, 2], foot_rot[f, 3]
+    gx, _, gz = _rotate(fw, fx, fy, fz, 0.0, 0.0, 1.0)  # the foot's forward, levelled: the knee's pole
+    gy = 0.0
+    # two_bone (humanoid.ik): the knee in the plane of hip, ankle and pole
+    ax_, ay_, az_ = ankle_pos[f, 0], ankle_pos[f, 1], ankle_pos[f, 2]
+    dx, dy, dz = ax_ - hx, ay_ - hy, az_ - hz
+    d_full = np.sqrt(dx * dx + dy * dy + dz * dz)
+    n = max(d_full, 1e-12)
+    ux, uy, uz = dx / n, dy / n, dz / n
+    d = min(max(d_full, lo), hi)
+    pu = gx * ux + gy * uy + gz * uz
+    px, py, pz = gx - pu * ux, gy - pu * uy, gz - pu * uz
+    n = max(np.sqrt(px * px + py * py + pz * pz), 1e-12)
+    px, py, pz = px / n, py / n, pz / n
+    ca = min(max((a * a + d * d - b * b) / (2 * a * d), -1.0), 1.0)
+    sa = np.sqrt(1.0 - ca * ca)
+    kx, ky, kz = hx + a * (ca * ux + sa * px), hy + a * (ca * uy + sa * py), hz + a * (ca * uz + sa * pz)
+    ix, iy, iz = py * uz - pz * uy, pz * ux - px * uz, px * uy - py * ux  # hinge f × u
+    n = max(np.sqrt(ix * ix + iy * iy + iz * iz), 1e-12)
+    ix, iy, iz = ix / n, iy / n, iz / n
+    # rest frames are the world axes; the bones point along −Y, the hinge is +X
+    tw, tx, ty, tz = _frame_y_x(hx - kx, hy - ky, hz - kz, ix, iy, iz)
+    sw, sx, sy, sz = _frame_y_x(kx - ax_, ky - ay_, kz - az_, ix, iy, iz)
+    return (
+        _qmul(qw, -qx, -qy, -qz, tw, tx, ty, tz),
+        _qmul(tw, -tx, -ty, -tz, sw, sx, sy, sz),
+        _qmul(sw, -sx, -sy, -sz, fw, fx, fy, fz),
+    )
+
+
+@_inline
+def _put(out, f, k, q):
+    out[f, k, 0], out[f, k, 1], out[f, k, 2], out[f, k, 3] = q[0], q[1], q[2], q[3]
+
+
 @_jit
-def _leg(pelvis_rot, pelvis_pos, hip_off, a, b, max_reach, ankle_pos, foot_rot, out_hip, out_knee, out_ankle):
-    T = pelvis_rot.shape[0]
+def _leg(pelvis_rot, pelvis_pos, hip_off, a, b, max_reach, ankle_pos, foot_rot, out):
     lo = abs(a - b) + 1e-6
     hi = (a + b) * max_reach
+    for f in range(pelvis_rot.shape[0]):
+        h, k, an = _leg_frame(pelvis_rot, pelvis_pos, hip_off, a, b, lo, hi, ankle_pos, foot_rot, f)
+        _put(out, f, 0, h)
+        _put(out, f, 1, k)
+        _put(out, f, 2, an)
+
+
+@_jit
+def _leg_chain(pelvis_rot, pelvis_pos, hip_off, a, b, max_reach, ankle_pos, foot_rot, toe_rot,
+               slots, offsets, rest_rot, com, solved, rots, seg, col):
+    T, n = rots.shape[0], rots.shape[1]
+    lo = abs(a - b) + 1e-6
+    hi = (a + b) * max_reach
+    wr = np.empty((n, 4))
+    wp = np.empty((n, 3))
+    joints = np.arange(n)
     for f in range(T):
-        qw, qx, qy, qz = pelvis_rot[f, 0], pelvis_rot[f, 1], pelvis_rot[f, 2], pelvis_rot[f, 3]
-        ox, oy, oz = _rotate(qw, qx, qy, qz, hip_off[0], hip_off[1], hip_off[2])
-        hx, hy, hz = pelvis_pos[f, 0] + ox, pelvis_pos[f, 1] + oy, pelvis_pos[f, 2] + oz
-        fw, fx, fy, fz = foot_rot[f, 0], foot_rot[f, 1], foot_rot[f, 2], foot_rot[f, 3]
-        gx, _, gz = _rotate(fw, fx, fy, fz, 0.0, 0.0, 1.0)  # the foot's forward, levelled: the knee's pole
-        gy = 0.0
-        # two_bone (humanoid.ik): the knee in the plane of hip, ankle and pole
-        ax_, ay_, az_ = ankle_pos[f, 0], ankle_pos[f, 1], ankle_pos[f, 2]
-        dx, dy, dz = ax_ - hx, ay_ - hy, az_ - hz
-        d_full = np.sqrt(dx * dx + dy * dy + dz * dz)
-        n = max(d_full, 1e-12)
-        ux, uy, uz = dx / n, dy / n, dz / n
-        d = min(max(d_full, lo), hi)
-        pu = gx * ux + gy * uy + gz * uz
-        px, py, pz = gx - pu * ux, gy - pu * uy, gz - pu * uz
-        n = max(np.sqrt(px * px + py * py + pz * pz), 1e-12)
-        px, py, pz = px / n, py / n, pz / n
-        ca = min(max((a * a + d * d - b * b) / (2 * a * d), -1.0), 1.0)
-        sa = np.sqrt(1.0 - ca * ca)
-        kx, ky, kz = hx + a * (ca * ux + sa * px), hy + a * (ca * uy + sa * py), hz + a * (ca * uz + sa * pz)
-        ix, iy, iz = py * uz - pz * uy, pz * ux - px * uz, px * uy - py * ux  # hinge f × u
-        n = max(np.sqrt(ix * ix + iy * iy + iz * iz), 1e-12)
-        ix, iy, iz = ix / n, iy / n, iz / n
-        # rest frames are the world axes; the bones point along −Y, the hinge is +X
-        tw, tx, ty, tz = _frame_y_x(hx - kx, hy - ky, hz - kz, ix, iy, iz)
-        sw, sx, sy, sz = _frame_y_x(kx - ax_, ky - ay_, kz - az_, ix, iy, iz)
-        out_hip[f, 0], out_hip[f, 1], out_hip[f, 2], out_hip[f, 3] = _qmul(qw, -qx, -qy, -qz, tw, tx, ty, tz)
-        out_knee[f, 0], out_knee[f, 1], out_knee[f, 2], out_knee[f, 3] = _qmul(tw, -tx, -ty, -tz, sw, sx, sy, sz)
-        out_ankle[f, 0], out_ankle[f, 1], out_ankle[f, 2], out_ankle[f, 3] = _qmul(sw, -sx, -sy, -sz, fw, fx, fy, fz)
+        h, k, an = _leg_frame(pelvis_rot, pelvis_pos, hip_off, a, b, lo, hi, ankle_pos, foot_rot, f)
+        for j in range(n):
+            for c in range(4):
+                rots[f, j, c] = rest_rot[j, c]
+        _put(rots, f, solved[0], h)
+        _put(rots, f, solved[1], k)
+        _put(rots, f, solved[2], an)
+        for c in range(4):
+            rots[f, solved[3], c] = toe_rot[f, c]
+        _chain_frame(rots, f, joints, slots, offsets, pelvis_rot, pelvis_pos, wr, wp)
+        for j in range(n):
+            cx, cy, cz = _rotate(wr[j, 0], wr[j, 1], wr[j, 2], wr[j, 3], com[j, 0], com[j, 1], com[j, 2])
+            seg[f, col + j, 0], seg[f, col + j, 1], seg[f, col + j, 2] = wp[j, 0] + cx, wp[j, 1] + cy, wp[j, 2] + cz
+
+
+def leg_chain(pelvis_rot, pelvis_pos, hip_offset, thigh: float, shank: float, ankle_pos, foot_rot, toe_rot,
+              slots, offsets, rest_rot, com, solved, seg, col: int, *, max_reach: float = 0.9995) -> np.ndarray:
+    """One leg of a pass: :func:`leg_ik` for the hip, knee and ankle, ``toe_rot (T, 4)`` for
+    the toes, then the leg's forward kinematics from the pelvis and its segments' centres of
+    mass. The leg is ``n`` joints in parent-first order (``slots`` as in :func:`fk_subtree`,
+    rest ``offsets (n, 3)``, ``rest_rot (n, 4)`` for the joints not solved, segment centres
+    ``com (n, 3)``); ``solved`` gives the slots of hip, knee, ankle and toe joint.
+
+    Returns the leg's local rotations ``(T, n, 4)``; the segment centres go into
+    ``seg[:, col:col + n]`` (a ``(T, K, 3)`` C-contiguous array).
+    """
+    T = np.shape(pelvis_rot)[0]
+    slots = np.ascontiguousarray(slots, dtype=np.int64)
+    n = slots.size
+    if np.any(slots >= np.arange(n)) or seg.shape[0] != T or not (0 <= col and col + n <= seg.shape[1]) or not seg.flags.c_contiguous:
+        raise ValueError("leg_chain: parents must come first, and seg must be a C-contiguous (T, K >= col + n, 3) array")
+    rots = np.empty((T, n, 4))
+    _leg_chain(_c(pelvis_rot), _c(pelvis_pos), _c(hip_offset), float(thigh), float(shank), float(max_reach),
+               _c(ankle_pos), _c(foot_rot), _c(toe_rot), slots, _c(offsets), _c(rest_rot), _c(com),
+               np.ascontiguousarray(solved, dtype=np.int64), rots, seg, int(col))
+    return rots
 
 
 def leg_ik(pelvis_rot, pelvis_pos, hip_offset, thigh: float, shank: float, ankle_pos, foot_rot, *, max_reach: float = 0.9995):
@@ -436,7 +504,7 @@ def leg_ik(pelvis_rot, pelvis_pos, hip_offset, thigh: float, shank: float, ankle
     hinge on +X, rest rotations the identity. Per frame, compiled.
     """
     T = np.shape(pelvis_rot)[0]
-    hip, knee, ankle = np.empty((T, 4)), np.empty((T, 4)), np.empty((T, 4))
+    out = np.empty((T, 3, 4))
     _leg(_c(pelvis_rot), _c(pelvis_pos), _c(hip_offset), float(thigh), float(shank), float(max_reach),
-         _c(ankle_pos), _c(foot_rot), hip, knee, ankle)
-    return hip, knee, ankle
+         _c(ankle_pos), _c(foot_rot), out)
+    return out[:, 0], out[:, 1], out[:, 2]

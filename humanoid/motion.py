@@ -85,7 +85,7 @@ class Clip:
         rot = np.asarray(self.local_rot, dtype=np.float64)
         if rot.shape != (T, J, 4):
             raise ValueError(f"local_rot must have shape ({T}, {J}, 4) for skeleton {self.skeleton.name!r}, got {rot.shape}")
-        n = np.linalg.norm(rot, axis=-1)
+        n = np.sqrt(np.einsum("...i,...i->...", rot, rot))
         bad = ~np.isfinite(n) | (np.abs(n - 1.0) > 1e-5)
         if np.any(bad):
             f, j = (int(v) for v in np.argwhere(bad)[0])
@@ -95,7 +95,9 @@ class Clip:
         set_ = object.__setattr__
         set_(self, "times", _frozen(t))
         set_(self, "root_translation", _frozen(root))
-        set_(self, "local_rot", _frozen(rot / n[..., None]))
+        unit = rot / n[..., None]  # a new array: frozen as it is
+        unit.setflags(write=False)
+        set_(self, "local_rot", unit)
         set_(self, "fps", fps)
 
     # ------------------------------------------------------------------ construction

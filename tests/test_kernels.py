@@ -98,3 +98,28 @@ def test_mass_moments_equal_their_sums():
         np.einsum("tj,tjk,j->tk", r[..., 1], acc[..., [0, 2]], m),
     ))
     np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-9)
+
+
+def test_leg_chain_is_leg_ik_then_subtree_fk_and_segment_centres():
+    rng = np.random.default_rng(21)
+    T, n = 60, 5
+    pelvis_rot = quat.normalize(rng.normal(size=(T, 4)) * [4, 1, 1, 1])
+    pelvis_pos = rng.normal(size=(T, 3)) * 0.05 + [0, 0.95, 0]
+    hip_off = np.array([-0.09, -0.06, 0.01])
+    ankle = pelvis_pos + rng.normal(size=(T, 3)) * 0.15 - [0, 0.75, 0]
+    foot_rot = quat.normalize(rng.normal(size=(T, 4)) * [5, 1, 1, 1])
+    toe_rot = quat.normalize(rng.normal(size=(T, 4)) * [5, 1, 1, 1])
+    slots = np.array([-1, 0, 1, 2, 3])  # hip, knee, ankle, a foot joint, the toes
+    offsets = np.vstack((hip_off, [0, -0.43, 0], [0, -0.42, 0], [0, -0.03, 0.05], [0, -0.02, 0.1]))
+    rest_rot = quat.normalize(rng.normal(size=(n, 4)))  # only the unsolved joint's is used
+    com = rng.normal(size=(n, 3)) * 0.1
+    solved = np.array([0, 1, 2, 4])
+    seg = np.full((T, n + 2, 3), np.nan)
+    rots = kernels.leg_chain(pelvis_rot, pelvis_pos, hip_off, 0.43, 0.42, ankle, foot_rot, toe_rot, slots, offsets,
+                             rest_rot, com, solved, seg, 1)
+    hip, knee, ank = kernels.leg_ik(pelvis_rot, pelvis_pos, hip_off, 0.43, 0.42, ankle, foot_rot)
+    want = np.stack((hip, knee, ank, np.broadcast_to(rest_rot[3], (T, 4)), toe_rot), axis=1)
+    np.testing.assert_array_equal(rots, want)
+    wr, wp = kernels.fk_subtree(rots, np.arange(n), slots, offsets, pelvis_rot, pelvis_pos)
+    np.testing.assert_allclose(seg[:, 1:-1], kernels.points(wr, wp, np.arange(n), com), atol=1e-15)
+    assert np.isnan(seg[:, 0]).all() and np.isnan(seg[:, -1]).all()  # only its own columns written
