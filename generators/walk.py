@@ -79,6 +79,14 @@ class WalkResult:
     tracks: dict  # side -> FootTrack
     diagnostics: dict = field(default_factory=dict)
 
+    def keys_only_errors(self) -> dict:
+        """How far the keys alone (squad / Hermite, as a keys-only file holds them, no contact
+        pass) are from the clip: the worst ankle of a planted foot and the worst pelvis
+        position, metres. Measured on demand (it samples the keys again)."""
+        t = self.clip.times
+        poses = {s: tr.evaluate(t) for s, tr in self.tracks.items()}
+        return _keys_only_errors(_Body(self.clip.skeleton), t, self.rotation_keys, self.root_keys, self.clip.root_translation, poses)
+
 
 # ---------------------------------------------------------------------- helpers
 def _ry(a):
@@ -159,6 +167,19 @@ class _Body:
             ] + [j for j, n in enumerate(skel.names) if n.startswith(p + "metacarpophalangeal_") and not n.endswith("_1")]
         world_rot, world_pos = skel.rest_pose()
         self.rest_world_pos = world_pos
+        # each leg as the subtree of its hip, parents first: joints, parent slots (-1: the
+        # pelvis), the slots of hip, knee, ankle and toes, and the pelvis joint
+        self.leg_tree = {}
+        for side, m in self.feet.items():
+            below = np.zeros(skel.num_joints, dtype=bool)
+            below[m.hip] = True
+            for j in range(m.hip + 1, skel.num_joints):
+                below[j] = below[skel.parents[j]]
+            joints = np.flatnonzero(below)
+            slot = {int(j): k for k, j in enumerate(joints)}
+            base = int(skel.parents[m.hip])
+            slots = np.array([-1 if skel.parents[j] == base else slot[int(skel.parents[j])] for j in joints])
+            self.leg_tree[side] = (joints, slots, [slot[j] for j in (m.hip, m.knee, m.ankle, m.mtp)], base)
         self.hip_off = {s: world_pos[m.hip] - world_pos[self.sacro] for s, m in self.feet.items()}
         self.sacro_off = world_pos[self.sacro] - world_pos[0]
         self.rest_com = skel.center_of_mass(world_rot, world_pos)
@@ -268,7 +289,7 @@ def generate_walk(plan, skeleton: Skeleton, options: WalkOptions | None = None) 
     best = None
     for it in range(opts.dynamics_passes):
         if it:
-            planned, (com, zmp), tracks, poses = build(root_xz, tracks, poses, tune=(it == 2))
+            planned, (com, zmp), tracks, poses = build(root_xz, tracks, poses)
         err = zmp - p_model
         score = float(np.max(np.linalg.norm(err, axis=-1)))
         diagnostics[f"zmp_error_pass_{it + 1}_m"] = score
@@ -284,7 +305,6 @@ def generate_walk(plan, skeleton: Skeleton, options: WalkOptions | None = None) 
     clip = Clip(skeleton, t, root, local, fps)
     keys = (kt, local[key_idx])
     root_keys = (kt, root[key_idx])
-    diagnostics.update(_keys_only_errors(body, t, keys, root_keys, root, poses))
     diagnostics["keys"] = int(kt.size)
     diagnostics["z_c_m"] = z_c
     return WalkResult(clip, keys, root_keys, contacts, ground, p_ref_frames, tracks, diagnostics)
@@ -693,10 +713,7 @@ class _LegModel:
         self.legs = {}
         in_legs = np.zeros(J, dtype=bool)
         for side, m in body.feet.items():
-            joints = np.array([j for j in range(J) if m.hip in skel.chain(j)])  # parents first
-            base = int(skel.parents[m.hip])
-            slots = np.array([-1 if skel.parents[j] == base else int(np.flatnonzero(joints == skel.parents[j])[0]) for j in joints])
-            solved = [int(np.flatnonzero(joints == j)[0]) for j in (m.hip, m.knee, m.ankle, m.mtp)]
+            joints, slots, solved, base = body.leg_tree[side]
             self.legs[side] = (joints, slots, solved, np.ascontiguousarray(wr[:, base]), np.ascontiguousarray(wp[:, base]))
             in_legs[joints] = True
         self.leg_mass = np.concatenate([skel.mass[v[0]] for v in self.legs.values()])

@@ -182,3 +182,12 @@ def test_knees_and_hips_stay_within_their_limits(rig):
 
     knee_flexion = quat.to_rotvec(clip.local_rot[:, [rig.index("l_knee"), rig.index("r_knee")]])[..., 0]
     assert knee_flexion.min() >= 0.0  # flexion is positive about +X: never bent backwards
+
+
+def test_the_keys_alone_stay_close_to_the_clip(rig):
+    """A keys-only file (squad / Hermite between the keys, no contact pass) puts the planted
+    ankles within a few millimetres of the clip's, and the pelvis within one or two."""
+    result = generate_walk(_plan(rig, fs.Straight(steps=6)), rig)
+    err = result.keys_only_errors()
+    assert 0.0 < err["keys_only_ankle_error_max_m"] < 0.005
+    assert 0.0 < err["keys_only_root_error_max_m"] < 0.002
