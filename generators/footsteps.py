@@ -1048,14 +1048,15 @@ def plan_path(
 
     other = "right" if start_side == "left" else "left"
     n = len(s_all)
+    headings = np.interp(s_all, s, theta)
+    points = np.column_stack((np.interp(s_all, s, xz[:, 0]), np.interp(s_all, s, xz[:, 1])))
     footprints = []
-    for k, sk in enumerate(s_all):
+    for k in range(n):
         side = start_side if k % 2 == 0 else other
         sign = 1.0 if side == "left" else -1.0
         width = params.stance_width if (k < 2 or k >= n - 2) else params.step_width
-        heading = float(np.interp(sk, s, theta))
-        point = np.array([np.interp(sk, s, xz[:, 0]), np.interp(sk, s, xz[:, 1])])
-        position = point + sign * 0.5 * width * _left(heading)
+        heading = float(headings[k])
+        position = points[k] + sign * 0.5 * width * _left(heading)
         footprints.append(Footprint(side, position, heading + sign * params.toe_out))
     return plan_footprints(footprints, params, leg_length=leg, start_time=start_time)
 

@@ -156,7 +156,13 @@ class Skeleton:
         c = arr(self.com, (J, 3), "com", 0.0)
         unlimited = np.array([-np.inf, np.inf])
         lim = arr(self.limits, (J, 3, 2), "limits", unlimited)
-        for j in range(J):
+        rot_norm = np.linalg.norm(r, axis=-1)
+        fine = (
+            np.all(np.isfinite(t)) and np.all(np.isfinite(r)) and np.all(np.abs(rot_norm - 1.0) <= 1e-6)
+            and np.all(np.isfinite(m)) and np.all(m >= 0) and np.all(np.isfinite(c))
+            and not np.any(np.isnan(lim)) and np.all(lim[..., 0] <= lim[..., 1])
+        )
+        for j in range(0 if fine else J):  # only to name the culprit
             if not np.all(np.isfinite(t[j])):
                 raise SkeletonError(f"joint {names[j]!r}: rest translation is not finite: {t[j]}")
             if not np.all(np.isfinite(r[j])) or abs(np.linalg.norm(r[j]) - 1.0) > 1e-6:
