@@ -1699,8 +1699,9 @@ def _chord_detrend(y: np.ndarray, t: np.ndarray) -> np.ndarray:
 
 
 def _window(t: np.ndarray, lo: float, hi: float) -> np.ndarray:
+    """Frames with ``lo <= t <= hi`` (to a nanosecond-scale tolerance); ``t`` is increasing."""
     eps = 1e-9 * max(1.0, abs(hi))
-    return np.flatnonzero((t >= lo - eps) & (t <= hi + eps))
+    return np.arange(np.searchsorted(t, lo - eps, side="left"), np.searchsorted(t, hi + eps, side="right"))
 
 
 def _mean(v) -> float | None:
