@@ -32,6 +32,8 @@ from .gait import FootTrack, foot_model
 __all__ = ["WalkOptions", "WalkResult", "generate_walk", "walk_report", "walk_ground"]
 
 _DEG = np.pi / 180.0
+_PELVIS_ACC = 3.0  # m/s²: the pelvis's largest vertical deceleration over a stance leg
+_PELVIS_BLUR = 0.1  # s: the last smoothing of the pelvis height
 
 
 @dataclass(frozen=True)
@@ -534,14 +536,18 @@ def _root_height(body: _Body, poses, signals, root_xz, fps):
         # straightens would whip the knee (near straight, 1 mm of reach is ~5° of knee)
         env = np.minimum(env, y_max)
     env = env - 0.002
-    from scipy.ndimage import minimum_filter1d
-
-    # a smooth curve under the envelope: erode, blur, then push down wherever it still pokes
-    # through (a kink here would be a jolt of the whole upper body)
     from scipy.ndimage import maximum_filter1d
 
-    w = max(int(0.2 * fps), 3)
-    y = _gaussian(minimum_filter1d(env, w, mode="nearest"), w / 3.0)
+    # a smooth curve under the envelope: the highest one made of downward parabolas of the
+    # pelvis's largest vertical deceleration (a morphological opening: it rides the envelope
+    # wherever that bends less, as over each stance leg, and rounds off its narrow peaks),
+    # blurred to round the dips of double support, then pushed down wherever it still pokes
+    # through (a kink here would be a jolt of the whole upper body). A flat erosion in its
+    # place lowered the whole stance: knees at 25–30° (normal 5–20).
+    c = 0.5 * _PELVIS_ACC / (fps * fps)
+    half = int(min(np.ceil(np.sqrt(max(float(np.ptp(env)), 1e-6) / c)), 2 * fps))
+    w = max(int(_PELVIS_BLUR * fps), 3)
+    y = _gaussian(kernels.parabolic_opening(env, c, half), w / 3.0)
     for _ in range(10):
         over = np.maximum(y - env, 0.0)
         if over.max() < 1e-5:

@@ -15,7 +15,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-__all__ = ["fk", "fk_subtree", "hulls", "leg_chain", "leg_ik", "mass_moments", "points", "polygon_distances", "zmp_sums"]
+__all__ = ["fk", "fk_subtree", "hulls", "leg_chain", "leg_ik", "mass_moments", "parabolic_opening", "points", "polygon_distances", "zmp_sums"]
 
 _jit = nb.njit(cache=True, nogil=True, fastmath=False, boundscheck=False, error_model="numpy")
 _inline = nb.njit(cache=True, nogil=True, fastmath=False, boundscheck=False, error_model="numpy", inline="always")
@@ -508,3 +508,33 @@ def leg_ik(pelvis_rot, pelvis_pos, hip_offset, thigh: float, shank: float, ankle
     _leg(_c(pelvis_rot), _c(pelvis_pos), _c(hip_offset), float(thigh), float(shank), float(max_reach),
          _c(ankle_pos), _c(foot_rot), out)
     return out[:, 0], out[:, 1], out[:, 2]
+
+
+# ---------------------------------------------------------------------- signals
+@_jit
+def _parabolic(y, c, half, sign, out):
+    n = y.size
+    for i in range(n):
+        best = y[i]
+        for k in range(1, half + 1):
+            q = c * k * k
+            a = y[max(i - k, 0)] + sign * q
+            b = y[min(i + k, n - 1)] + sign * q
+            if sign > 0:
+                best = min(best, a, b)
+            else:
+                best = max(best, a, b)
+        out[i] = best
+
+
+def parabolic_opening(y, c: float, half: int) -> np.ndarray:
+    """Morphological opening of a sampled signal ``y (n,)`` by the parabola ``−c k²``
+    (``k`` in samples, ``|k| <= half``; ends held): the highest curve under ``y`` made of
+    downward parabolas of that curvature, so its second difference never falls below ``−2c``
+    where it leaves ``y``. Erosion ``min_k y[i+k] + c k²``, then dilation ``max_k e[i+k] − c k²``."""
+    y = _c(y)
+    e = np.empty_like(y)
+    out = np.empty_like(y)
+    _parabolic(y, float(c), int(half), 1.0, e)
+    _parabolic(e, float(c), int(half), -1.0, out)
+    return out

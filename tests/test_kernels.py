@@ -123,3 +123,26 @@ def test_leg_chain_is_leg_ik_then_subtree_fk_and_segment_centres():
     wr, wp = kernels.fk_subtree(rots, np.arange(n), slots, offsets, pelvis_rot, pelvis_pos)
     np.testing.assert_allclose(seg[:, 1:-1], kernels.points(wr, wp, np.arange(n), com), atol=1e-15)
     assert np.isnan(seg[:, 0]).all() and np.isnan(seg[:, -1]).all()  # only its own columns written
+
+
+def test_parabolic_opening_by_its_definition():
+    """Below the signal; the signal itself where it bends less than the parabola; idempotent;
+    equal to the erosion-then-dilation written out with numpy."""
+    rng = np.random.default_rng(4)
+    y = np.cumsum(rng.normal(size=300)) * 0.01
+    c, half = 2e-4, 40
+    out = kernels.parabolic_opening(y, c, half)
+    assert np.all(out <= y + 1e-15)
+    np.testing.assert_allclose(kernels.parabolic_opening(out, c, half), out, atol=1e-12)
+    k = np.arange(-half, half + 1)
+    idx = np.clip(np.arange(y.size)[:, None] + k, 0, y.size - 1)
+    e = np.min(y[idx] + c * k * k, axis=1)
+    np.testing.assert_allclose(out, np.max(e[idx] - c * k * k, axis=1), atol=1e-15)
+    # a quarter of the parabola's curvature: held (to within the sampling, c), away from the ends
+    gentle = -0.25 * c * (np.arange(300) - 150.0) ** 2
+    np.testing.assert_allclose(kernels.parabolic_opening(gentle, c, half)[100:200], gentle[100:200], atol=c)
+    # a peak is cut from below and rounded to the parabola's curvature; a valley is kept
+    peak = -np.abs(np.arange(201) - 100.0) * 1e-3
+    op = kernels.parabolic_opening(peak, c, half)
+    assert op[100] < peak[100] - 1e-4 and np.min(np.diff(op, 2)[90:110]) >= -2 * c - 1e-15
+    np.testing.assert_allclose(kernels.parabolic_opening(-peak, c, half)[5:-5], -peak[5:-5], atol=1e-15)  # (its ends are peaks)

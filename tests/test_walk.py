@@ -191,3 +191,12 @@ def test_the_keys_alone_stay_close_to_the_clip(rig):
     err = result.keys_only_errors()
     assert 0.0 < err["keys_only_ankle_error_max_m"] < 0.005
     assert 0.0 < err["keys_only_root_error_max_m"] < 0.002
+
+
+def test_the_stance_leg_is_not_crouched(rig):
+    """The pelvis rides the stance legs' reach: the knee's loading peak and the centre of mass's
+    rise and fall near normal walking (REFERENCE §4: 15–20°, ≈4.6 cm)."""
+    plan = _plan(rig, fs.Straight(steps=12))
+    report = walk_report(generate_walk(plan, rig), plan)
+    assert report.figure("knee_peak_loading").value <= 22.0
+    assert 3.5 <= report.figure("com_vertical_excursion").value <= 6.0
