@@ -702,9 +702,9 @@ class _LegModel:
 
     The upper body only moves with the root ``R(t)``: its masses are at ``R + r_i(t)`` with
     ``r_i`` measured once. Second differences are linear, so its share of the point-mass
-    ZMP's sums (``humanoid.kernels.zmp_sums``) expands exactly into per-frame moments of the
-    ``r_i`` (``S = Σ m r``, ``A = Σ m r̈``, ``P = Σ m r̈_y r_xz``, ``Q = Σ m r_y r̈_xz``) and the
-    root's path; each pass then costs the legs and a few per-frame products.
+    ZMP's sums expands exactly into per-frame moments of the ``r_i`` (``Σ m r``, ``Σ m r̈``,
+    ``Σ m r̈_y r_xz``, ``Σ m r_y r̈_xz``: ``kernels.mass_moments``) and the root's path
+    (``kernels.zmp_sums(carried=...)``); each pass then costs the legs and a few products.
     """
 
     def __init__(self, body: _Body, upper: np.ndarray, t, g: float, ground_height):
@@ -725,15 +725,12 @@ class _LegModel:
         self.leg_mass = np.concatenate([skel.mass[v[0]] for v in self.legs.values()])
         up = np.flatnonzero(~in_legs)
         r = skel.to_world(wr, wp, up, skel.com[up])  # (T, Ju, 3) from the root
-        mom = kernels.mass_moments(t, r, skel.mass[up], *self.stencils)
+        self.moments = kernels.mass_moments(t, r, skel.mass[up], *self.stencils)
         self.M_u = float(skel.mass[up].sum())
-        self.S, self.A, self.P, self.Q = mom[:, 0:3], mom[:, 3:6], mom[:, 6:8], mom[:, 8:10]
 
     def run(self, root, poses):
         """One pass: per side the leg's local rotations ``(T, n, 4)`` for a root path and foot
         poses, and the whole body's centre of mass ``(T, 3)`` and point-mass ZMP ``(T, 2)``."""
-        from humanoid.balance import _second_derivative
-
         skel = self.body.skel
         seg = np.empty((root.shape[0], self.leg_mass.size, 3))
         rots, col = {}, 0
@@ -746,21 +743,9 @@ class _LegModel:
                 skel.com[joints], solved, seg, col,
             )
             col += joints.size
-        legs = kernels.zmp_sums(self.t, seg, self.leg_mass, self.g, self.gh, *self.stencils)
-        g, M, S, A, P, Q = self.g, self.M_u, self.S, self.A, self.P, self.Q
-        R = root
-        Ra = _second_derivative(self.t, R)
-        lift = g + Ra[:, 1]
-        h = R[:, 1] - self.gh
-        num = np.empty((R.shape[0], 2))
-        for c, (k, axis) in enumerate(((0, 0), (1, 2))):
-            num[:, c] = (
-                lift * (M * R[:, axis] + S[:, axis]) + R[:, axis] * A[:, 1] + P[:, k]
-                - h * (M * Ra[:, axis] + A[:, axis]) - S[:, 1] * Ra[:, axis] - Q[:, k]
-            )
-        den = M * lift + A[:, 1] + legs[:, 2]
-        zmp = (num + legs[:, :2]) / den[:, None]
-        com = (M * R + S + np.einsum("tjk,j->tk", seg, self.leg_mass)) / (M + self.leg_mass.sum())
+        sums = kernels.zmp_sums(self.t, seg, self.leg_mass, self.g, self.gh, *self.stencils, carried=(root, self.M_u, self.moments))
+        zmp = sums[:, :2] / sums[:, 2:3]
+        com = sums[:, 3:] / (self.M_u + self.leg_mass.sum())
         return rots, com, zmp
 
     def pose(self, leg_rots) -> np.ndarray:

@@ -1199,7 +1199,7 @@ def zmp_of_points(t, seg, m, *, g: float = G, ground_height=0.0) -> np.ndarray:
     # per frame and mass: the second differences of _second_derivative, summed as above (compiled)
     sums = kernels.zmp_sums(t, seg, m, float(g), gh, *_end_stencils(t))
     with np.errstate(divide="ignore", invalid="ignore"):
-        return sums[:, :2] / sums[:, 2:]
+        return sums[:, :2] / sums[:, 2:3]
 
 
 def zmp_cart_table(com, com_acc, g: float = G, height=None) -> np.ndarray:

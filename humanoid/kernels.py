@@ -294,28 +294,58 @@ def _zmp_sums(t, seg, m, g, gh, w0, w1, out):
     acc = np.empty((J, 3))
     for f in range(T):
         _accel_row(t, seg, f, w0, w1, acc)
-        num_x = 0.0
-        num_z = 0.0
-        den = 0.0
+        num_x = num_z = den = mx = my = mz = 0.0
         for j in range(J):
+            x, y, z = seg[f, j, 0], seg[f, j, 1], seg[f, j, 2]
             w = m[j] * (g + acc[j, 1])
-            hgt = seg[f, j, 1] - gh[f]
+            hgt = y - gh[f]
             den += w
-            num_x += w * seg[f, j, 0] - m[j] * hgt * acc[j, 0]
-            num_z += w * seg[f, j, 2] - m[j] * hgt * acc[j, 2]
-        out[f, 0] = num_x
-        out[f, 1] = num_z
-        out[f, 2] = den
+            num_x += w * x - m[j] * hgt * acc[j, 0]
+            num_z += w * z - m[j] * hgt * acc[j, 2]
+            mx += m[j] * x
+            my += m[j] * y
+            mz += m[j] * z
+        out[f, 0], out[f, 1], out[f, 2], out[f, 3], out[f, 4], out[f, 5] = num_x, num_z, den, mx, my, mz
 
 
-def zmp_sums(t, seg, m, g: float, ground_height, w_first, w_last) -> np.ndarray:
-    """The point-mass ZMP's sums ``(T, 3)``: ``Σ m_i ((g + ÿ_i) x_i − h_i ẍ_i)``, the same for
-    z, and ``Σ m_i (g + ÿ_i)``, over masses ``m (J,)`` on paths ``seg (T, J, 3)`` at times
-    ``t (T,)`` (T ≥ 3); accelerations by three-point second differences inside and the given
-    one-sided stencils at the ends, heights ``h_i`` above ``ground_height (T,)``. The ZMP
-    is ``(sum_x, sum_z) / den``; sums over parts of a body add."""
-    out = np.empty((seg.shape[0], 3))
-    _zmp_sums(_c(t), _c(seg), _c(m), float(g), _c(ground_height), _c(w_first), _c(w_last), out)
+@_jit
+def _carried_sums(t, root, M, mom, g, gh, w0, w1, out):
+    T = root.shape[0]
+    acc = np.empty((1, 3))
+    r3 = root.reshape((T, 1, 3))
+    for f in range(T):
+        _accel_row(t, r3, f, w0, w1, acc)
+        ax, ay, az = acc[0, 0], acc[0, 1], acc[0, 2]
+        X, Y, Z = root[f, 0], root[f, 1], root[f, 2]
+        sx, sy, sz, qx, qy, qz, px, pz, rx, rz = mom[f, 0], mom[f, 1], mom[f, 2], mom[f, 3], mom[f, 4], mom[f, 5], mom[f, 6], mom[f, 7], mom[f, 8], mom[f, 9]
+        lift = g + ay
+        h = Y - gh[f]
+        out[f, 0] += lift * (M * X + sx) + X * qy + px - h * (M * ax + qx) - sy * ax - rx
+        out[f, 1] += lift * (M * Z + sz) + Z * qy + pz - h * (M * az + qz) - sy * az - rz
+        out[f, 2] += M * lift + qy
+        out[f, 3] += M * X + sx
+        out[f, 4] += M * Y + sy
+        out[f, 5] += M * Z + sz
+
+
+def zmp_sums(t, seg, m, g: float, ground_height, w_first, w_last, *, carried=None) -> np.ndarray:
+    """The point-mass ZMP's sums ``(T, 6)``: ``Σ m_i ((g + ÿ_i) x_i − h_i ẍ_i)``, the same for
+    z, ``Σ m_i (g + ÿ_i)``, and ``Σ m_i (x, y, z)_i`` (the CoM's numerator), over masses
+    ``m (J,)`` on paths ``seg (T, J, 3)`` at times ``t (T,)`` (T ≥ 3); accelerations by
+    three-point second differences inside and the given one-sided stencils at the ends,
+    heights ``h_i`` above ``ground_height (T,)``. The ZMP is ``(sum_x, sum_z) / den``; sums
+    over parts of a body add.
+
+    ``carried = (root (T, 3), M, moments (T, 10))`` adds masses that move rigidly with a root
+    path, ``root + r_i(t)`` (total mass ``M``, the ``r_i``'s :func:`mass_moments`), exactly:
+    second differences are linear, so their sums expand into the moments and the root's path.
+    """
+    out = np.empty((seg.shape[0], 6))
+    w0, w1, gh = _c(w_first), _c(w_last), _c(ground_height)
+    _zmp_sums(_c(t), _c(seg), _c(m), float(g), gh, w0, w1, out)
+    if carried is not None:
+        root, M, mom = carried
+        _carried_sums(_c(t), _c(root), float(M), _c(mom), float(g), gh, w0, w1, out)
     return out
 
 

@@ -64,7 +64,14 @@ def test_point_mass_zmp_equals_the_numpy_formula_on_uneven_times():
         m = rng.uniform(0.5, 10, 7)
         gh = rng.normal(size=T) * 0.01
         sums = kernels.zmp_sums(t, seg, m, 9.81, gh, *_end_stencils(t))
-        np.testing.assert_allclose(sums[:, :2] / sums[:, 2:], _numpy_zmp(t, seg, m, 9.81, gh), rtol=0, atol=1e-12)
+        np.testing.assert_allclose(sums[:, :2] / sums[:, 2:3], _numpy_zmp(t, seg, m, 9.81, gh), rtol=0, atol=1e-12)
+        np.testing.assert_allclose(sums[:, 3:], np.einsum("tjk,j->tk", seg, m), rtol=1e-14)
+        # masses carried by a root path: their moments and the path give the same sums
+        root = rng.normal(size=(T, 3)) * 0.1
+        carried = kernels.zmp_sums(t, seg[:, :0], m[:0], 9.81, gh, *_end_stencils(t),
+                                   carried=(root, m.sum(), kernels.mass_moments(t, seg, m, *_end_stencils(t))))
+        direct = kernels.zmp_sums(t, seg + root[:, None], m, 9.81, gh, *_end_stencils(t))
+        np.testing.assert_allclose(carried, direct, rtol=1e-9, atol=1e-9)
         # sums over two parts of the body add up to the whole
         part = kernels.zmp_sums(t, seg[:, :3], m[:3], 9.81, gh, *_end_stencils(t))
         rest = kernels.zmp_sums(t, seg[:, 3:], m[3:], 9.81, gh, *_end_stencils(t))
