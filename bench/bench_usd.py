@@ -144,6 +144,44 @@ def bare_write(path: str, a: dict) -> None:
     layer.Save()
 
 
+def bare_write_schema(path: str, a: dict) -> None:
+    """Bare usd-core through its UsdSkel schema API (the way its documentation writes an
+    animation): a stage, SkelRoot / Skeleton / SkelAnimation, one ``Set(value, time)`` per
+    frame and attribute. For comparison only: the goals are judged against the faster
+    Sdf-level :func:`bare_write`."""
+    from pxr import Sdf, Usd, UsdGeom, UsdSkel, Vt
+
+    if os.path.exists(path):
+        os.remove(path)
+    stage = Usd.Stage.CreateNew(path)
+    stage.SetTimeCodesPerSecond(a["fps"])
+    stage.SetFramesPerSecond(a["fps"])
+    stage.SetStartTimeCode(a["codes"][0])
+    stage.SetEndTimeCode(a["codes"][-1])
+    UsdGeom.SetStageUpAxis(stage, UsdGeom.Tokens.y)
+    UsdGeom.SetStageMetersPerUnit(stage, 1.0)
+    root = UsdSkel.Root.Define(stage, "/Root")
+    stage.SetDefaultPrim(root.GetPrim())
+    skel = UsdSkel.Skeleton.Define(stage, "/Root/Skel")
+    joints = Vt.TokenArray(a["joints"])
+    skel.CreateJointsAttr(joints)
+    skel.CreateRestTransformsAttr(Vt.Matrix4dArray.FromNumpy(a["rest"]))
+    skel.CreateBindTransformsAttr(Vt.Matrix4dArray.FromNumpy(a["bind"]))
+    UsdSkel.BindingAPI.Apply(root.GetPrim()).CreateSkeletonRel().SetTargets([skel.GetPath()])
+    anim = UsdSkel.Animation.Define(stage, "/Root/Skel/Anim")
+    anim.CreateJointsAttr(joints)
+    UsdSkel.BindingAPI.Apply(skel.GetPrim()).CreateAnimationSourceRel().SetTargets([anim.GetPath()])
+    r_attr, t_attr, s_attr = anim.CreateRotationsAttr(), anim.CreateTranslationsAttr(), anim.CreateScalesAttr()
+    ones = Vt.Vec3hArray.FromNumpy(np.ones((len(a["joints"]), 3), np.float16))
+    quats, vecs = Vt.QuatfArray.FromNumpy, Vt.Vec3fArray.FromNumpy
+    with Sdf.ChangeBlock():
+        for c, r, t in zip(a["codes"], a["rot"], a["trans"]):
+            r_attr.Set(quats(r), c)
+            t_attr.Set(vecs(t), c)
+            s_attr.Set(ones, c)
+    stage.Save()
+
+
 def best_of_interleaved(fns, repeat: int) -> list[float]:
     """Best time of each function, the runs interleaved (a, b, a, b, ...) so that load from
     other processes falls on both sides alike."""

@@ -24,7 +24,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import rigs  # noqa: E402
-from bench_usd import bare_arrays, bare_write  # noqa: E402
+from bench_usd import bare_arrays, bare_write, bare_write_schema  # noqa: E402
 from generators import footsteps as fs  # noqa: E402
 from generators.walk import WalkOptions, generate_walk, walk_report  # noqa: E402
 from humanoid.usd import write_usd  # noqa: E402
@@ -59,7 +59,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     with tempfile.TemporaryDirectory() as work:
         runs = []
-        bare_times = []
+        bare_times, schema_times = [], []
         for i in range(args.repeat):
             # each run writes a new file, ours and bare alike: writing over an existing file
             # costs a data flush on ext4 (rename over a file forces its blocks out)
@@ -69,6 +69,10 @@ def main(argv=None) -> int:
             t = time.perf_counter()
             bare_write(os.path.join(work, f"bare{i}.usdc"), arrays)
             bare_times.append(time.perf_counter() - t)
+            gc.collect()
+            t = time.perf_counter()
+            bare_write_schema(os.path.join(work, f"schema{i}.usdc"), arrays)
+            schema_times.append(time.perf_counter() - t)
         best = min(runs, key=lambda r: r["total"])
         bare = min(bare_times)
     clip = best["clip"]
@@ -80,6 +84,9 @@ def main(argv=None) -> int:
     print(f"bare usd-core writing the same arrays (best of {args.repeat}): {bare:.3f} s")
     ratio = best["total"] / bare
     print(f"ratio ours / bare = {ratio:.2f}  (goal <= 3.0: {'met' if ratio <= 3.0 else 'NOT met'})")
+    schema = min(schema_times)
+    print(f"for comparison, usd-core's UsdSkel schema API writing them (best of {args.repeat}): {schema:.3f} s; "
+          f"ours / that = {best['total'] / schema:.2f}")
     return 0
 
 

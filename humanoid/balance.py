@@ -159,7 +159,11 @@ def _xz(points, name: str = "points") -> np.ndarray:
         raise ValueError(f"{name} must have shape (..., 2) (x, z) or (..., 3) (x, y, z), got shape {a.shape}")
     if a.shape[-1] == 3:
         a = a[..., [0, 2]]
-    if not np.all(np.isfinite(a)):
+    # a finite sum means finite values (the element-wise test only when it is not: NaN, ±inf
+    # or an overflow of huge values)
+    with np.errstate(over="ignore", invalid="ignore"):
+        total = np.add.reduce(a, axis=None)
+    if not np.isfinite(total) and not np.all(np.isfinite(a)):
         raise ValueError(f"{name} contains non-finite values")
     return a
 
@@ -1704,6 +1708,43 @@ def _window(t: np.ndarray, lo: float, hi: float) -> np.ndarray:
     return np.arange(np.searchsorted(t, lo - eps, side="left"), np.searchsorted(t, hi + eps, side="right"))
 
 
+def _windows(t: np.ndarray, lo, hi) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_window` for many windows at once: the frame ranges ``[start, stop)``."""
+    lo, hi = np.asarray(lo, dtype=np.float64), np.asarray(hi, dtype=np.float64)
+    eps = 1e-9 * np.maximum(1.0, np.abs(hi))
+    return np.searchsorted(t, lo - eps, side="left"), np.searchsorted(t, hi + eps, side="right")
+
+
+def _reduce_ranges(op, v: np.ndarray, start, stop) -> np.ndarray:
+    """``op.reduce(v[start[i]:stop[i]])`` for every ``i`` (ranges non-empty; they may overlap)."""
+    start = np.asarray(start, dtype=np.int64)
+    if start.size == 0:
+        return np.zeros(0)
+    idx = np.empty(2 * start.size, dtype=np.int64)
+    idx[0::2], idx[1::2] = start, stop
+    return op.reduceat(np.append(v, v[-1:]), idx)[0::2]
+
+
+def _chord_ptp(y: np.ndarray, t: np.ndarray, a, b, across=None) -> np.ndarray:
+    """Peak-to-peak of ``y`` over each frame range ``[a_i, b_i]`` after :func:`_chord_detrend`.
+
+    With ``across (n, 2)``, ``y (T, 2)`` is (x, z) and the signal is its component across
+    the unit direction ``across[i]`` (``x d_z − z d_x``).
+    """
+    lengths = b - a + 1
+    owner = np.repeat(np.arange(a.size), lengths)
+    idx = np.arange(lengths.sum()) - np.repeat(np.cumsum(lengths) - lengths, lengths) + a[owner]
+    if across is None:
+        v = y[idx]
+    else:
+        v = y[idx, 0] * across[owner, 1] - y[idx, 1] * across[owner, 0]
+    v0, v1 = v[np.cumsum(lengths) - lengths], v[np.cumsum(lengths) - 1]
+    u = (t[idx] - t[a][owner]) / (t[b] - t[a])[owner]
+    det = v - (v0[owner] + u * (v1 - v0)[owner])
+    starts = np.cumsum(lengths) - lengths
+    return np.maximum.reduceat(det, starts) - np.minimum.reduceat(det, starts)
+
+
 def _mean(v) -> float | None:
     v = [x for x in v if x is not None and np.isfinite(x)]
     return float(np.mean(v)) if v else None
@@ -1857,7 +1898,8 @@ def gait_figures(
     deg = 180.0 / np.pi
     samples: dict[str, list] = {k: [] for k in _NORMS}
     details: dict[str, str] = {}
-    swing_min: list[tuple[float, str, int]] = []
+    swing_min: list[tuple[float, str, int]] = []  # the lowest swings' lowest points
+    n_swings = 0
     hs_all, to_all = {}, {}
     for foot, d in ev.feet.items():
         s = side_of_foot[foot]
@@ -1871,61 +1913,58 @@ def gait_figures(
         os_, oe = ev.feet[[o for o in ev.feet if o != foot][0]]["runs"]
         lo_b, hi_b = np.maximum.outer(t[fs], t[os_]), np.minimum.outer(t[fe], t[oe])
         both = (lo_b[hi_b > lo_b], hi_b[hi_b > lo_b])
-        samples["knee_at_heel_strike"] += list(knee[hs])
-        samples["hip_at_heel_strike"] += list(hip[hs])
-        samples["knee_at_toe_off"] += list(knee[to])
-        samples["ankle_plantarflexion_at_toe_off"] += list(-ank[to])
-        # stances beginning at a heel strike
-        for f0 in hs:
-            k = int(np.searchsorted(fs, f0, side="right") - 1)
-            e = int(fe[k])
-            if e >= T - 1:
-                continue
-            st = np.arange(f0, e + 1)
-            half = _window(t, t[f0], t[f0] + 0.5 * (t[e] - t[f0]))
-            samples["knee_peak_loading"].append(float(knee[half].max()))
-            samples["ankle_peak_dorsiflexion"].append(float(ank[st].max()))
-            if toe_ang is not None:
-                late = _window(t, t[f0] + 0.5 * (t[e] - t[f0]), t[e])
-                samples["toe_peak_dorsiflexion"].append(float(toe_ang[late].max() * deg))
-        # gait cycles of this foot
-        for a, b in zip(hs[:-1], hs[1:]):
-            k = int(np.searchsorted(fs, a, side="right") - 1)
-            e = int(fe[k])
-            cyc = np.arange(a, b + 1)
-            dur_c = t[b] - t[a]
-            if e < b:
-                samples["stance_fraction"].append(100.0 * (t[e] - t[a]) / dur_c)
-            samples["hip_range"].append(float(hip[cyc].max() - hip[cyc].min()))
-            samples["hip_peak_extension"].append(float(-hip[cyc].min()))
-            samples["ankle_range"].append(float(ank[cyc].max() - ank[cyc].min()))
-            samples["com_vertical_excursion"].append(float(np.ptp(_chord_detrend(com[cyc, 1], t[cyc])) * 100))
-            dirc = com[b, [0, 2]] - com[a, [0, 2]]
-            if np.linalg.norm(dirc) > 1e-6:
-                dirc = dirc / np.linalg.norm(dirc)
-                lat = com[cyc, 0] * dirc[1] - com[cyc, 2] * dirc[0]
-                samples["com_lateral_excursion"].append(float(np.ptp(_chord_detrend(lat, t[cyc])) * 100))
-            # double support: both feet on the ground, as closed time intervals [first, last]
-            ds = np.maximum(np.minimum(both[1], t[b]) - np.maximum(both[0], t[a]), 0.0).sum()
-            samples["double_support_fraction"].append(100.0 * float(ds) / dur_c)
+        samples["knee_at_heel_strike"] += knee[hs].tolist()
+        samples["hip_at_heel_strike"] += hip[hs].tolist()
+        samples["knee_at_toe_off"] += knee[to].tolist()
+        samples["ankle_plantarflexion_at_toe_off"] += (-ank[to]).tolist()
+        # stances beginning at a heel strike (and ending before the clip does)
+        e = fe[np.searchsorted(fs, hs, side="right") - 1]
+        f0, e = hs[e < T - 1], e[e < T - 1]
+        mid_t = t[f0] + 0.5 * (t[e] - t[f0])
+        samples["knee_peak_loading"] += _reduce_ranges(np.maximum, knee, *_windows(t, t[f0], mid_t)).tolist()
+        samples["ankle_peak_dorsiflexion"] += _reduce_ranges(np.maximum, ank, f0, e + 1).tolist()
+        if toe_ang is not None:
+            samples["toe_peak_dorsiflexion"] += (_reduce_ranges(np.maximum, toe_ang, *_windows(t, mid_t, t[e])) * deg).tolist()
+        # gait cycles of this foot: heel strike to heel strike
+        a, b = hs[:-1], hs[1:]
+        e = fe[np.searchsorted(fs, a, side="right") - 1]
+        dur_c = t[b] - t[a]
+        samples["stance_fraction"] += (100.0 * (t[e] - t[a]) / dur_c)[e < b].tolist()
+        lo_h, hi_h = _reduce_ranges(np.minimum, hip, a, b + 1), _reduce_ranges(np.maximum, hip, a, b + 1)
+        samples["hip_range"] += (hi_h - lo_h).tolist()
+        samples["hip_peak_extension"] += (-lo_h).tolist()
+        samples["ankle_range"] += (_reduce_ranges(np.maximum, ank, a, b + 1) - _reduce_ranges(np.minimum, ank, a, b + 1)).tolist()
+        samples["com_vertical_excursion"] += (_chord_ptp(com[:, 1], t, a, b) * 100).tolist()
+        dirc = com[b][:, [0, 2]] - com[a][:, [0, 2]]
+        n_dir = np.sqrt(np.sum(dirc * dirc, axis=-1))
+        moved = n_dir > 1e-6
+        if moved.any():
+            d_u = dirc[moved] / n_dir[moved, None]
+            samples["com_lateral_excursion"] += (_chord_ptp(com[:, [0, 2]], t, a[moved], b[moved], across=d_u) * 100).tolist()
+        # double support: both feet on the ground, as closed time intervals [first, last]
+        ds = np.maximum(np.minimum(both[1], t[b][:, None]) - np.maximum(both[0], t[a][:, None]), 0.0).sum(axis=-1)
+        samples["double_support_fraction"] += (100.0 * ds / dur_c).tolist()
         # swings: from each toe off to the next first contact of this foot
         members = d["members"]
         non_heel = [m for m in members if "heel" not in sites[m].lower() and m != d["heel"]] or members
-        for k in range(fs.size - 1):
-            a, b = int(fe[k]), int(fs[k + 1])
-            S = t[b] - t[a]
-            mid = _window(t, t[a] + 0.25 * S, t[a] + 0.75 * S)
-            if mid.size == 0:
-                mid = np.array([int(np.argmin(np.abs(t - (t[a] + 0.5 * S))))])
-            clear = h[mid][:, non_heel].min(axis=-1)
-            j = int(np.argmin(clear))
-            samples["min_toe_clearance"].append(float(clear[j] * 100))
-            samples["knee_peak_swing"].append(float(knee[a : b + 1].max()))
-            inner = _window(t, t[a] + 0.1 * S, t[b] - 0.1 * S)
-            if inner.size:
-                hm = h[inner][:, members]
+        a, b = fe[:-1], fs[1:]
+        S = t[b] - t[a]
+        lo, hi = _windows(t, t[a] + 0.25 * S, t[a] + 0.75 * S)
+        for i in np.flatnonzero(lo >= hi):  # a swing shorter than a frame: its nearest frame
+            lo[i] = int(np.argmin(np.abs(t - (t[a[i]] + 0.5 * S[i]))))
+            hi[i] = lo[i] + 1
+        samples["min_toe_clearance"] += (_reduce_ranges(np.minimum, h[:, non_heel].min(axis=-1), lo, hi) * 100).tolist()
+        samples["knee_peak_swing"] += _reduce_ranges(np.maximum, knee, a, b + 1).tolist()
+        lo, hi = _windows(t, t[a] + 0.1 * S, t[b] - 0.1 * S)
+        inner = lo < hi
+        if inner.any():
+            lowest = _reduce_ranges(np.minimum, h[:, members].min(axis=-1), lo[inner], hi[inner])
+            n_swings += int(inner.sum())
+            for i in np.flatnonzero(lowest == lowest.min()):  # where (and which point) for the report
+                lo_i, hi_i = lo[inner][i], hi[inner][i]
+                hm = h[lo_i:hi_i][:, members]
                 f, m = np.unravel_index(int(np.argmin(hm)), hm.shape)
-                swing_min.append((float(hm[f, m]), sites[members[m]], int(inner[f])))
+                swing_min.append((float(hm[f, m]), sites[members[m]], int(lo_i + f)))
 
     # steps: successive heel strikes of opposite feet. The line of progression of a step
     # a → b is the stride of foot a that spans it (a's heel at this strike and at its
@@ -2016,7 +2055,7 @@ def gait_figures(
             "mm",
             ">",
             f"lowest sole point of a swinging foot between 10 % and 90 % of its swing: {sname} at frame {f} "
-            f"({len(swing_min)} swings)",
+            f"({n_swings} swings)",
         )
     else:
         chk = _check("swing.ground_clearance", None, 0.0, "mm", ">", "no complete swing")
