@@ -18,7 +18,7 @@ schedule and figures on how far the keys alone were from the contacts.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -34,6 +34,8 @@ __all__ = ["WalkOptions", "WalkResult", "generate_walk", "walk_report", "walk_gr
 _DEG = np.pi / 180.0
 _PELVIS_ACC = 3.0  # m/s²: the pelvis's largest vertical deceleration over a stance leg
 _PELVIS_BLUR = 0.1  # s: the last smoothing of the pelvis height
+_ANKLE_MARGIN = 1.0 * np.pi / 180.0  # the swing ankle stays this far inside its dorsiflexion limit
+_ANKLE_SOFT = 2.0 * np.pi / 180.0  # ... reaching it over this much (a C¹ bound)
 
 
 @dataclass(frozen=True)
@@ -267,7 +269,7 @@ def generate_walk(plan, skeleton: Skeleton, options: WalkOptions | None = None) 
     upper = np.empty((T,) + upper_keys.shape[1:])
     upper[:] = upper_keys[0]
     upper[:, moving] = interp.squad(kt, upper_keys[:, moving], t, clamp=True)
-    legs = _LegModel(body, upper, t, g, support_height)
+    legs = _LegModel(body, upper, t, g, support_height, _hip_offsets(body, signals)[2], terrain)
 
     def build(root_xz, tracks, poses, tune=False):
         root_y = _root_height(body, poses, signals, root_xz, fps)
@@ -369,8 +371,6 @@ def _stairs_bands(report):
     2007; Riener et al. 2002) against 60–70° on the level, so the level band would fail
     every correct stair walk; the figure is kept, as informative, with the stair band.
     """
-    from dataclasses import replace
-
     from humanoid.balance import Report
 
     figures = []
@@ -564,7 +564,8 @@ def _tune_lift(body: _Body, tracks, poses, t, signals, root_xz, root_y, opts: Wa
 
     A lift only raises the ankle (``lift · bump(τ)``, the foot's rotation unchanged), so
     each foot is evaluated once and every candidate height is that pose shifted up: the
-    sole clearances move with the shift, the knee follows from the hip–ankle distance.
+    knee follows from the hip–ankle distance, the soles from the shifted foot as the
+    passes will pitch it (:func:`_ankle_limited`).
     A few heights are tried for all swings of a foot at once and interpolated (the
     clearance is piecewise linear and the knee peak monotonic in them).
     """
@@ -588,6 +589,7 @@ def _tune_lift(body: _Body, tracks, poses, t, signals, root_xz, root_y, opts: Wa
         d_y = hip[:, 1] - pose.ankle_pos[:, 1]
         low0 = _sole_clearance(body, side, pose, ground, heel=False)
         heel0 = _sole_clearance(body, side, pose, ground, heel=True)
+        limit_w, limit_lo = _ankle_limit(body, side, pose)
         ph = np.nan_to_num(pose.swing_phase)
         # each swing's frames are one run of ``ts``; windows of its phase, as masks
         k_of = np.searchsorted(np.array([a for a, _ in swings]), ts, side="right") - 1
@@ -600,11 +602,20 @@ def _tune_lift(body: _Body, tracks, poses, t, signals, root_xz, root_y, opts: Wa
             shift = early[k_of] * bumps[0] + mid[k_of] * bumps[1]
             d2 = d_xz2 + (d_y - shift) ** 2
             cosk = np.clip((m.thigh**2 + m.shank**2 - d2) / (2 * m.thigh * m.shank), -1, 1)
+            # the raised foot, pitched where its ankle would overbend: the soles move with both
+            if ground.is_flat:
+                low, heel = kernels.clamped_clearance(
+                    hip, m.thigh, m.shank, pose.ankle_pos, shift, pose.foot_rot, pose.toe_rot, limit_w,
+                    limit_lo, _ANKLE_SOFT, body.mtp_from_ankle[side], body.heel_points[side], body.fore_points[side],
+                    float(ground.default),
+                )
+            else:
+                low, heel = low0 + shift, heel0 + shift
             per_frame = (
                 np.pi - np.arccos(cosk),
-                np.where(windows[0], low0 + shift, np.inf),
-                np.where(windows[1], low0 + shift, np.inf),
-                np.where(windows[2], heel0 + shift, np.inf),
+                np.where(windows[0], low, np.inf),
+                np.where(windows[1], low, np.inf),
+                np.where(windows[2], heel, np.inf),
             )
             out = np.zeros((len(swings), 4))
             out[:, 1:] = np.inf
@@ -634,9 +645,34 @@ def _tune_lift(body: _Body, tracks, poses, t, signals, root_xz, root_y, opts: Wa
     return new, new_poses
 
 
+def _ankle_limited(body: _Body, side: str, hip, pose, ground) -> np.ndarray:
+    """The swing foot's rotations ``(T, 4)``, pitched toe-down where the ankle would bend
+    further than its dorsiflexion limit (less ``_ANKLE_MARGIN``) for these hip positions
+    (``kernels.clamp_feet``): a foot held level under a backward-leaning shank would
+    overbend the ankle. Blended in over the first and last 15 % of each swing; planted
+    feet are left as they are.
+
+    On level ground only: over stairs the toes must stay up to clear the nosing, and the
+    lift that pitching them down would need bends the knee far past stair norms (measured:
+    a 132° swing knee); there the swing ankle still overbends."""
+    if not ground.is_flat:
+        return pose.foot_rot
+    m = body.feet[side]
+    weight, lo = _ankle_limit(body, side, pose)
+    return kernels.clamp_feet(hip, m.thigh, m.shank, pose.ankle_pos, pose.foot_rot, weight, lo, _ANKLE_SOFT)
+
+
+def _ankle_limit(body: _Body, side: str, pose):
+    """Per frame, how much of the swing ankle's limit applies (0 while planted), and the limit."""
+    tau = np.nan_to_num(pose.swing_phase)
+    ramp = np.clip(np.minimum(tau, 1.0 - tau) / 0.15, 0.0, 1.0)
+    weight = np.where(pose.in_swing, ramp * ramp * (3 - 2 * ramp), 0.0)
+    return weight, float(body.skel.limits[body.feet[side].ankle, 0, 0]) + _ANKLE_MARGIN
+
+
 def _frames(pose, sel):
     """A foot pose at some of its frames."""
-    from dataclasses import fields, replace
+    from dataclasses import fields
 
     return replace(pose, **{f.name: getattr(pose, f.name)[sel] for f in fields(pose)})
 
@@ -707,11 +743,13 @@ class _LegModel:
     (``kernels.zmp_sums(carried=...)``); each pass then costs the legs and a few products.
     """
 
-    def __init__(self, body: _Body, upper: np.ndarray, t, g: float, ground_height):
+    def __init__(self, body: _Body, upper: np.ndarray, t, g: float, ground_height, hip_offsets, ground):
         from humanoid.balance import _end_stencils
 
         skel = body.skel
         self.body, self.upper, self.t, self.g = body, upper, t, float(g)
+        self.hip_offsets = hip_offsets  # side -> (T, 3) from the root
+        self.ground = ground
         self.gh = np.broadcast_to(np.asarray(ground_height, dtype=np.float64), t.shape)
         self.stencils = _end_stencils(t)
         T, J = upper.shape[:2]
@@ -737,9 +775,10 @@ class _LegModel:
         for side, pose in poses.items():
             m = self.body.feet[side]
             joints, slots, solved, pelvis_rot, pelvis_rel = self.legs[side]
+            foot_rot = _ankle_limited(self.body, side, root + self.hip_offsets[side], pose, self.ground)
             rots[side] = kernels.leg_chain(
                 pelvis_rot, pelvis_rel + root, skel.rest_translation[m.hip], m.thigh, m.shank, pose.ankle_pos,
-                pose.foot_rot, pose.toe_rot, slots, skel.rest_translation[joints], self.upper[0, joints],
+                foot_rot, pose.toe_rot, slots, skel.rest_translation[joints], self.upper[0, joints],
                 skel.com[joints], solved, seg, col,
             )
             col += joints.size

@@ -15,7 +15,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-__all__ = ["fk", "fk_subtree", "hulls", "leg_chain", "leg_ik", "mass_moments", "parabolic_opening", "points", "polygon_distances", "zmp_sums"]
+__all__ = ["clamp_feet", "clamped_clearance", "fk", "fk_subtree", "hulls", "leg_chain", "leg_ik", "mass_moments", "parabolic_opening", "points", "polygon_distances", "zmp_sums"]
 
 _jit = nb.njit(cache=True, nogil=True, fastmath=False, boundscheck=False, error_model="numpy")
 _inline = nb.njit(cache=True, nogil=True, fastmath=False, boundscheck=False, error_model="numpy", inline="always")
@@ -424,16 +424,12 @@ def _frame_y_x(px, py, pz, sx, sy, sz):
 
 
 @_inline
-def _leg_frame(pelvis_rot, pelvis_pos, hip_off, a, b, lo, hi, ankle_pos, foot_rot, f):
-    """Hip, knee and ankle local rotations at frame ``f`` (see :func:`leg_ik`)."""
-    qw, qx, qy, qz = pelvis_rot[f, 0], pelvis_rot[f, 1], pelvis_rot[f, 2], pelvis_rot[f, 3]
-    ox, oy, oz = _rotate(qw, qx, qy, qz, hip_off[0], hip_off[1], hip_off[2])
-    hx, hy, hz = pelvis_pos[f, 0] + ox, pelvis_pos[f, 1] + oy, pelvis_pos[f, 2] + oz
-    fw, fx, fy, fz = foot_rot[f, 0], foot_rot[f, 1], foot_rot[f, 2], foot_rot[f, 3]
+def _leg_frames(hx, hy, hz, ax_, ay_, az_, fw, fx, fy, fz, a, b, lo, hi):
+    """World rotations of thigh and shank for a hip at ``h`` and an ankle at ``a_`` with the
+    foot at ``f`` (``humanoid.ik.two_bone`` with the foot's levelled forward as the knee's
+    pole, then frames whose −Y is the bone and +X the knee's hinge)."""
     gx, _, gz = _rotate(fw, fx, fy, fz, 0.0, 0.0, 1.0)  # the foot's forward, levelled: the knee's pole
     gy = 0.0
-    # two_bone (humanoid.ik): the knee in the plane of hip, ankle and pole
-    ax_, ay_, az_ = ankle_pos[f, 0], ankle_pos[f, 1], ankle_pos[f, 2]
     dx, dy, dz = ax_ - hx, ay_ - hy, az_ - hz
     d_full = np.sqrt(dx * dx + dy * dy + dz * dz)
     n = max(d_full, 1e-12)
@@ -450,13 +446,114 @@ def _leg_frame(pelvis_rot, pelvis_pos, hip_off, a, b, lo, hi, ankle_pos, foot_ro
     n = max(np.sqrt(ix * ix + iy * iy + iz * iz), 1e-12)
     ix, iy, iz = ix / n, iy / n, iz / n
     # rest frames are the world axes; the bones point along −Y, the hinge is +X
-    tw, tx, ty, tz = _frame_y_x(hx - kx, hy - ky, hz - kz, ix, iy, iz)
-    sw, sx, sy, sz = _frame_y_x(kx - ax_, ky - ay_, kz - az_, ix, iy, iz)
+    return _frame_y_x(hx - kx, hy - ky, hz - kz, ix, iy, iz), _frame_y_x(kx - ax_, ky - ay_, kz - az_, ix, iy, iz)
+
+
+@_inline
+def _leg_frame(pelvis_rot, pelvis_pos, hip_off, a, b, lo, hi, ankle_pos, foot_rot, f):
+    """Hip, knee and ankle local rotations at frame ``f`` (see :func:`leg_ik`)."""
+    qw, qx, qy, qz = pelvis_rot[f, 0], pelvis_rot[f, 1], pelvis_rot[f, 2], pelvis_rot[f, 3]
+    ox, oy, oz = _rotate(qw, qx, qy, qz, hip_off[0], hip_off[1], hip_off[2])
+    fw, fx, fy, fz = foot_rot[f, 0], foot_rot[f, 1], foot_rot[f, 2], foot_rot[f, 3]
+    (tw, tx, ty, tz), (sw, sx, sy, sz) = _leg_frames(
+        pelvis_pos[f, 0] + ox, pelvis_pos[f, 1] + oy, pelvis_pos[f, 2] + oz,
+        ankle_pos[f, 0], ankle_pos[f, 1], ankle_pos[f, 2], fw, fx, fy, fz, a, b, lo, hi,
+    )
     return (
         _qmul(qw, -qx, -qy, -qz, tw, tx, ty, tz),
         _qmul(tw, -tx, -ty, -tz, sw, sx, sy, sz),
         _qmul(sw, -sx, -sy, -sz, fw, fx, fy, fz),
     )
+
+
+@_inline
+def _clamp_foot(hx, hy, hz, ax_, ay_, az_, fw, fx, fy, fz, w_f, lo_x, scale, a, b, lo, hi):
+    """The foot rotation of :func:`clamp_feet` for one frame."""
+    if w_f <= 0.0:
+        return fw, fx, fy, fz
+    _, (sw, sx, sy, sz) = _leg_frames(hx, hy, hz, ax_, ay_, az_, fw, fx, fy, fz, a, b, lo, hi)
+    qw, qx, qy, qz = _qmul(sw, -sx, -sy, -sz, fw, fx, fy, fz)  # the ankle's local rotation
+    if qw < 0.0:
+        qw, qx, qy, qz = -qw, -qx, -qy, -qz
+    vn = np.sqrt(qx * qx + qy * qy + qz * qz)
+    if vn < 1e-15:
+        return fw, fx, fy, fz
+    ang = 2.0 * np.arctan2(vn, qw)
+    rx, ry, rz = ang * qx / vn, ang * qy / vn, ang * qz / vn  # rotation vector
+    # a smooth (C¹) lower bound on the x (dorsiflexion) component, blended in by weight:
+    # untouched above lo_x + scale, lo_x below lo_x − scale, a parabola between
+    if rx >= lo_x + scale:
+        return fw, fx, fy, fz
+    soft = lo_x if rx <= lo_x - scale else lo_x + (rx - lo_x + scale) ** 2 / (4.0 * scale)
+    rx = rx + w_f * (soft - rx)
+    th = np.sqrt(rx * rx + ry * ry + rz * rz)
+    h = 0.5 * th
+    k = np.sin(h) / th if th > 1e-12 else 0.5
+    return _qmul(sw, sx, sy, sz, np.cos(h), k * rx, k * ry, k * rz)
+
+
+@_jit
+def _clamp_feet(hip, a, b, max_reach, ankle, foot_rot, weight, lo_x, scale, out):
+    lo = abs(a - b) + 1e-6
+    hi = (a + b) * max_reach
+    for f in range(hip.shape[0]):
+        out[f, 0], out[f, 1], out[f, 2], out[f, 3] = _clamp_foot(
+            hip[f, 0], hip[f, 1], hip[f, 2], ankle[f, 0], ankle[f, 1], ankle[f, 2],
+            foot_rot[f, 0], foot_rot[f, 1], foot_rot[f, 2], foot_rot[f, 3], weight[f], lo_x, scale, a, b, lo, hi)
+
+
+@_jit
+def _clamped_clearance(hip, a, b, max_reach, ankle, lift, foot_rot, toe_rot, weight, lo_x, scale,
+                       mtp, heel_pts, fore_pts, ground_y, low, heel):
+    lo = abs(a - b) + 1e-6
+    hi = (a + b) * max_reach
+    for f in range(hip.shape[0]):
+        ax_, ay_, az_ = ankle[f, 0], ankle[f, 1] + lift[f], ankle[f, 2]
+        qw, qx, qy, qz = _clamp_foot(hip[f, 0], hip[f, 1], hip[f, 2], ax_, ay_, az_,
+                                     foot_rot[f, 0], foot_rot[f, 1], foot_rot[f, 2], foot_rot[f, 3],
+                                     weight[f], lo_x, scale, a, b, lo, hi)
+        best = np.inf
+        for k in range(heel_pts.shape[0]):
+            _, py, _ = _rotate(qw, qx, qy, qz, heel_pts[k, 0], heel_pts[k, 1], heel_pts[k, 2])
+            best = min(best, ay_ + py)
+        heel[f] = best - ground_y
+        _, my, _ = _rotate(qw, qx, qy, qz, mtp[0], mtp[1], mtp[2])
+        tw, tx, ty, tz = _qmul(qw, qx, qy, qz, toe_rot[f, 0], toe_rot[f, 1], toe_rot[f, 2], toe_rot[f, 3])
+        best = np.inf
+        for k in range(fore_pts.shape[0]):
+            _, py, _ = _rotate(tw, tx, ty, tz, fore_pts[k, 0], fore_pts[k, 1], fore_pts[k, 2])
+            best = min(best, ay_ + my + py)
+        low[f] = best - ground_y
+
+
+def clamped_clearance(hip, thigh: float, shank: float, ankle, lift, foot_rot, toe_rot, weight, lo_x: float,
+                      scale: float, mtp_from_ankle, heel_points, fore_points, ground_y: float, *, max_reach: float = 0.9995):
+    """Over flat ground at ``ground_y``: the lowest heel-line point and the lowest forefoot
+    point above it ``(T,)`` each, for the ankle raised by ``lift (T,)`` and the foot pitched
+    as :func:`clamp_feet` pitches it. The foot's points are offsets from the ankle in the
+    foot's frame (``heel_points (Nh, 3)``), the toes' from the ball joint
+    (``mtp_from_ankle (3,)``, ``fore_points (Nf, 3)``, turned by ``toe_rot (T, 4)``)."""
+    T = np.shape(hip)[0]
+    low, heel = np.empty(T), np.empty(T)
+    _clamped_clearance(_c(hip), float(thigh), float(shank), float(max_reach), _c(ankle), _c(lift), _c(foot_rot),
+                       _c(toe_rot), _c(weight), float(lo_x), float(scale), _c(mtp_from_ankle), _c(heel_points),
+                       _c(fore_points), float(ground_y), low, heel)
+    return low, heel
+
+
+def clamp_feet(hip, thigh: float, shank: float, ankle, foot_rot, weight, lo_x: float, scale: float, *, max_reach: float = 0.9995):
+    """Foot rotations ``(T, 4)`` whose ankle (the leg solved as in :func:`leg_ik` from hips
+    at ``hip (T, 3)`` to ``ankle (T, 3)``) bends no further than ``lo_x`` about its hinge:
+    the ankle's rotation vector keeps its other components and its x one is raised to a
+    C¹ lower bound (``x`` itself above ``lo_x + scale``, ``lo_x`` below ``lo_x − scale``,
+    ``lo_x + (x − lo_x + scale)² / 4 scale`` between), blended in by ``weight (T,)``
+    (0: the foot as given, e.g. while it is planted). Feet it leaves alone come back
+    bit for bit. The leg solved again with the pitched foot keeps the bound; its knee's
+    plane may turn a little (the pole is the foot's levelled forward)."""
+    out = np.empty((np.shape(hip)[0], 4))
+    _clamp_feet(_c(hip), float(thigh), float(shank), float(max_reach), _c(ankle), _c(foot_rot), _c(weight),
+                float(lo_x), float(scale), out)
+    return out
 
 
 @_inline

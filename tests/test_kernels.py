@@ -153,3 +153,56 @@ def test_parabolic_opening_by_its_definition():
     op = kernels.parabolic_opening(peak, c, half)
     assert op[100] < peak[100] - 1e-4 and np.min(np.diff(op, 2)[90:110]) >= -2 * c - 1e-15
     np.testing.assert_allclose(kernels.parabolic_opening(-peak, c, half)[5:-5], -peak[5:-5], atol=1e-15)  # (its ends are peaks)
+
+
+def test_clamp_feet_bounds_the_ankle_and_leaves_other_feet_alone():
+    rng = np.random.default_rng(30)
+    T = 400
+    hip = rng.normal(size=(T, 3)) * 0.05 + [0, 0.95, 0]
+    ankle = hip + rng.normal(size=(T, 3)) * [0.2, 0.05, 0.25] - [0, 0.72, 0]
+    # swing feet as the walk has them: turned to a heading, pitched (the knee's pole, the
+    # levelled forward, is then kept by a pitch about the hinge)
+    heading = rng.uniform(-0.5, 0.5, T)
+    foot = quat.mul(quat.from_axis_angle([0.0, 1.0, 0.0], heading), quat.from_axis_angle([1.0, 0.0, 0.0], rng.uniform(-1.0, 0.6, T)))
+    ankle = hip + quat.rotate(quat.from_axis_angle([0.0, 1.0, 0.0], heading), rng.normal(size=(T, 3)) * [0.03, 0.05, 0.25]) - [0, 0.72, 0]
+    weight = np.where(np.arange(T) % 3 == 0, 0.0, 1.0)
+    lo, soft = np.radians(-30.0), np.radians(2.0)
+    out = kernels.clamp_feet(hip, 0.43, 0.42, ankle, foot, weight, lo, soft)
+
+    def ankle_rotvec(f):
+        knee, _, hinge, _ = ik.two_bone(hip, 0.43, 0.42, ankle, quat.rotate(f, [0.0, 0.0, 1.0]) * [1, 0, 1])
+        shank = ik.frame_from_axes(knee - ankle, hinge, primary_axis=1, secondary_axis=0)
+        return quat.to_rotvec(quat.mul(quat.conj(shank), f))
+
+    before, after = ankle_rotvec(foot), ankle_rotvec(out)
+    assert np.all(after[weight > 0, 0] >= lo - 1e-9)  # the bound holds
+    free = (weight == 0) | (before[:, 0] >= lo + soft)
+    np.testing.assert_array_equal(out[free], foot[free])  # bit for bit where it does not apply
+    bent = (weight > 0) & (before[:, 0] < lo - soft)
+    assert bent.sum() > 20
+    # at the limit where it was well past it (to the small turn of the knee's plane that
+    # the pitched foot brings when the leg is solved again)
+    assert np.all(after[bent, 0] <= lo + np.radians(0.3))
+
+
+def test_clamped_clearance_is_the_clamped_foot_s_lowest_points():
+    rng = np.random.default_rng(31)
+    T = 200
+    hip = rng.normal(size=(T, 3)) * 0.05 + [0, 0.95, 0]
+    ankle = hip + rng.normal(size=(T, 3)) * [0.2, 0.05, 0.25] - [0, 0.72, 0]
+    foot = quat.normalize(rng.normal(size=(T, 4)) * [6, 1, 0.3, 0.3])
+    toe = quat.normalize(rng.normal(size=(T, 4)) * [6, 1, 0.1, 0.1])
+    lift = rng.uniform(0, 0.05, T)
+    weight = np.ones(T)
+    mtp = np.array([0.0, -0.05, 0.14])
+    heel_pts = rng.normal(size=(3, 3)) * 0.03 + [0, -0.07, -0.05]
+    fore_pts = rng.normal(size=(3, 3)) * 0.03 + [0, -0.02, 0.04]
+    raised = ankle + lift[:, None] * [0, 1, 0]
+    low, heel = kernels.clamped_clearance(hip, 0.43, 0.42, ankle, lift, foot, toe, weight, np.radians(-30), np.radians(2),
+                                          mtp, heel_pts, fore_pts, 0.01)
+    f = kernels.clamp_feet(hip, 0.43, 0.42, raised, foot, weight, np.radians(-30), np.radians(2))
+    want_heel = np.min(raised[:, None, 1] + quat.rotate(f[:, None], heel_pts)[..., 1], axis=1) - 0.01
+    base = raised + quat.rotate(f, mtp)
+    want_low = np.min(base[:, None, 1] + quat.rotate(quat.mul(f, toe)[:, None], fore_pts)[..., 1], axis=1) - 0.01
+    np.testing.assert_allclose(heel, want_heel, atol=1e-12)
+    np.testing.assert_allclose(low, want_low, atol=1e-12)

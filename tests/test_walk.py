@@ -200,3 +200,16 @@ def test_the_stance_leg_is_not_crouched(rig):
     report = walk_report(generate_walk(plan, rig), plan)
     assert report.figure("knee_peak_loading").value <= 22.0
     assert 3.5 <= report.figure("com_vertical_excursion").value <= 6.0
+
+
+def test_swing_ankles_stay_within_their_limit_on_level_ground(rig):
+    """A foot held level under a backward-leaning shank would bend the ankle past its 30°
+    of dorsiflexion in mid swing: the generator pitches it down instead, and the toes still
+    clear the ground."""
+    plan = _plan(rig, fs.Arc(angle=1.5, radius=2.5))
+    result = generate_walk(plan, rig)
+    excess = np.degrees(rig.limit_excess(result.clip.local_rot))
+    for side, name in (("left", "l_talocrural"), ("right", "r_talocrural")):
+        swing = result.tracks[side].evaluate(result.clip.times).in_swing
+        assert excess[swing, rig.index(name)].max() < 0.01, name
+    assert walk_report(result, plan).figure("min_toe_clearance").value >= 1.0
