@@ -1,11 +1,13 @@
 """Compiled inner loops (numba) for the per-frame, per-joint work that numpy can only do in
-many small passes: forward kinematics, points carried by joints, support hulls, the
-point-mass ZMP and the walk's leg IK.
+many small passes: forward kinematics, points carried by joints, support hulls and the
+distances to them, the point-mass ZMP's sums, and the walk's legs (IK, subtree FK, the
+swing ankle's limit, toe clearance) and pelvis-height smoothing.
 
-Each kernel takes C-contiguous float64 arrays with the frames flattened into one leading axis
-and writes into arrays it is given; the public, validated entry points are in
-:mod:`humanoid.skeleton`. Compiled code is cached on disk (``cache=True``), so only the very
-first call on a machine pays for the compilation.
+Each kernel takes float64 arrays with the frames along the first axis and returns new ones
+(or fills a given one); callers validate (the public entry points are in
+:mod:`humanoid.skeleton`, :mod:`humanoid.balance` and the generators). Compiled code is
+cached on disk (``cache=True``): the first run on a machine compiles for about 8 s, later
+ones load in a fraction of a second.
 
 Conventions as everywhere: quaternions (w, x, y, z), active rotations ``v' = q v q⁻¹``.
 """
@@ -15,13 +17,29 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-__all__ = ["clamp_feet", "clamped_clearance", "fk", "fk_subtree", "hulls", "leg_chain", "leg_ik", "mass_moments", "parabolic_opening", "points", "polygon_distances", "zmp_sums"]
+__all__ = [
+    "clamp_feet",
+    "clamped_clearance",
+    "fk",
+    "fk_subtree",
+    "hulls",
+    "leg_chain",
+    "leg_ik",
+    "mass_moments",
+    "parabolic_opening",
+    "points",
+    "polygon_distances",
+    "zmp_sums",
+]
 
 _jit = nb.njit(cache=True, nogil=True, fastmath=False, boundscheck=False, error_model="numpy")
+# helpers taking arrays are inlined by numba itself: called per frame and mass, the calls'
+# array bookkeeping cost 5x the arithmetic (scalar helpers LLVM inlines anyway; forcing it
+# on them too only lengthened the first compilation, 8 s -> 11 s)
 _inline = nb.njit(cache=True, nogil=True, fastmath=False, boundscheck=False, error_model="numpy", inline="always")
 
 
-@_inline
+@_jit
 def _rotate(w, x, y, z, vx, vy, vz):
     """``q v q⁻¹`` for a unit quaternion: ``t = 2 u × v``, ``v' = v + w t + u × t``."""
     tx = 2.0 * (y * vz - z * vy)
@@ -30,7 +48,7 @@ def _rotate(w, x, y, z, vx, vy, vz):
     return vx + w * tx + (y * tz - z * ty), vy + w * ty + (z * tx - x * tz), vz + w * tz + (x * ty - y * tx)
 
 
-@_inline
+@_jit
 def _qmul(aw, ax, ay, az, bw, bx, by, bz):
     return (
         aw * bw - ax * bx - ay * by - az * bz,
@@ -384,7 +402,7 @@ def mass_moments(t, seg, m, w_first, w_last) -> np.ndarray:
 
 
 # ---------------------------------------------------------------------- leg IK
-@_inline
+@_jit
 def _frame_y_x(px, py, pz, sx, sy, sz):
     """:func:`humanoid.ik.frame_from_axes` with ``primary_axis=1``, ``secondary_axis=0``:
     the rotation whose +Y column is ``p`` and +X column is ``s`` made orthogonal to it
@@ -423,7 +441,7 @@ def _frame_y_x(px, py, pz, sx, sy, sz):
     return w / n, x / n, y / n, z / n
 
 
-@_inline
+@_jit
 def _leg_frames(hx, hy, hz, ax_, ay_, az_, fw, fx, fy, fz, a, b, lo, hi):
     """World rotations of thigh and shank for a hip at ``h`` and an ankle at ``a_`` with the
     foot at ``f`` (``humanoid.ik.two_bone`` with the foot's levelled forward as the knee's
@@ -449,7 +467,7 @@ def _leg_frames(hx, hy, hz, ax_, ay_, az_, fw, fx, fy, fz, a, b, lo, hi):
     return _frame_y_x(hx - kx, hy - ky, hz - kz, ix, iy, iz), _frame_y_x(kx - ax_, ky - ay_, kz - az_, ix, iy, iz)
 
 
-@_inline
+@_jit
 def _leg_frame(pelvis_rot, pelvis_pos, hip_off, a, b, lo, hi, ankle_pos, foot_rot, f):
     """Hip, knee and ankle local rotations at frame ``f`` (see :func:`leg_ik`)."""
     qw, qx, qy, qz = pelvis_rot[f, 0], pelvis_rot[f, 1], pelvis_rot[f, 2], pelvis_rot[f, 3]
@@ -466,7 +484,7 @@ def _leg_frame(pelvis_rot, pelvis_pos, hip_off, a, b, lo, hi, ankle_pos, foot_ro
     )
 
 
-@_inline
+@_jit
 def _clamp_foot(hx, hy, hz, ax_, ay_, az_, fw, fx, fy, fz, w_f, lo_x, scale, a, b, lo, hi):
     """The foot rotation of :func:`clamp_feet` for one frame."""
     if w_f <= 0.0:
