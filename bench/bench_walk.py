@@ -5,7 +5,13 @@ against bare usd-core writing the same animation arrays, in the same run.
 
 Goal (issue 4): the whole pipeline in no more than 3× the time bare usd-core needs to
 write the same arrays (a minimal Sdf-level exporter, arrays prepared outside its timing).
-Prints the absolute time, each stage's share, and the ratio.
+Prints the absolute time, each stage's share, and the ratio; and, for comparison, the time
+usd-core's UsdSkel schema API takes to write the same samples (slower than Sdf).
+
+Runs are interleaved (ours, bare, schema, ...) and each writes a new file: on ext4 a rename
+over an existing file forces the new file's data out first (about 6 ms for this one), which
+the atomic writer would pay and a writer deleting first would not. The first run also loads
+the compiled kernels; the best of ``--repeat`` is reported.
 """
 
 from __future__ import annotations
