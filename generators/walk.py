@@ -4,21 +4,24 @@ Data flow (see ARCHITECTURE.md)::
 
     footprints ─► foot tracks (gait.py: stance roll, swing arcs, contact schedule)
                ─► ZMP reference inside the support polygons ─► CoM by preview control (com_plan.py)
-               ─► pelvis path (CoM minus the body's CoM offset; height under the legs' reach)
-               ─► full-body pose on every frame (leg IK, pelvis, spine, arms, head)
-               ─► keys (every few frames and at every gait event) ─► squad / Hermite sampling
-               ─► contact pass: leg IK on the sampled frames, so planted feet hold exactly
+               ─► upper body (pelvis turn and tilt, spine, arms, head) from style signals:
+                  posed at the keys (every few frames and at every gait event), squad-sampled
+               ─► pelvis path (CoM minus the body's CoM offset; height just under the legs' reach)
+               ─► legs by analytic IK on every frame (planted feet hold exactly; a swing ankle
+                  kept inside its limit), swing lifts tuned for knee flexion and toe clearance
                ─► dynamics filter: the multi-body ZMP's error is fed back through preview
-                  control into the pelvis path, and the whole chain runs again.
+                  control into the pelvis path, and the legs are solved again (six passes).
 
-The result is a :class:`WalkResult`: the clip, its keys, the planned contact
-schedule and figures on how far the keys alone were from the contacts.
+Only the legs change from pass to pass, so a pass costs one compiled kernel per leg and the
+upper body's share of the ZMP comes from moments measured once (:class:`_LegModel`).
+The result is a :class:`WalkResult`: the clip, its keys, the planned contact schedule;
+:meth:`WalkResult.keys_only_errors` measures how far the keys alone are from the clip.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
 
@@ -672,8 +675,6 @@ def _ankle_limit(body: _Body, side: str, pose):
 
 def _frames(pose, sel):
     """A foot pose at some of its frames."""
-    from dataclasses import fields
-
     return replace(pose, **{f.name: getattr(pose, f.name)[sel] for f in fields(pose)})
 
 
