@@ -24,7 +24,6 @@ __all__ = [
     "fk_subtree",
     "hulls",
     "leg_chain",
-    "leg_ik",
     "mass_moments",
     "parabolic_opening",
     "points",
@@ -469,7 +468,7 @@ def _leg_frames(hx, hy, hz, ax_, ay_, az_, fw, fx, fy, fz, a, b, lo, hi):
 
 @_jit
 def _leg_frame(pelvis_rot, pelvis_pos, hip_off, a, b, lo, hi, ankle_pos, foot_rot, f):
-    """Hip, knee and ankle local rotations at frame ``f`` (see :func:`leg_ik`)."""
+    """Hip, knee and ankle local rotations at frame ``f`` (see :func:`leg_chain`)."""
     qw, qx, qy, qz = pelvis_rot[f, 0], pelvis_rot[f, 1], pelvis_rot[f, 2], pelvis_rot[f, 3]
     ox, oy, oz = _rotate(qw, qx, qy, qz, hip_off[0], hip_off[1], hip_off[2])
     fw, fx, fy, fz = foot_rot[f, 0], foot_rot[f, 1], foot_rot[f, 2], foot_rot[f, 3]
@@ -560,7 +559,7 @@ def clamped_clearance(hip, thigh: float, shank: float, ankle, lift, foot_rot, to
 
 
 def clamp_feet(hip, thigh: float, shank: float, ankle, foot_rot, weight, lo_x: float, scale: float, *, max_reach: float = 0.9995):
-    """Foot rotations ``(T, 4)`` whose ankle (the leg solved as in :func:`leg_ik` from hips
+    """Foot rotations ``(T, 4)`` whose ankle (the leg solved as in :func:`leg_chain` from hips
     at ``hip (T, 3)`` to ``ankle (T, 3)``) bends no further than ``lo_x`` about its hinge:
     the ankle's rotation vector keeps its other components and its x one is raised to a
     C¹ lower bound (``x`` itself above ``lo_x + scale``, ``lo_x`` below ``lo_x − scale``,
@@ -577,17 +576,6 @@ def clamp_feet(hip, thigh: float, shank: float, ankle, foot_rot, weight, lo_x: f
 @_inline
 def _put(out, f, k, q):
     out[f, k, 0], out[f, k, 1], out[f, k, 2], out[f, k, 3] = q[0], q[1], q[2], q[3]
-
-
-@_jit
-def _leg(pelvis_rot, pelvis_pos, hip_off, a, b, max_reach, ankle_pos, foot_rot, out):
-    lo = abs(a - b) + 1e-6
-    hi = (a + b) * max_reach
-    for f in range(pelvis_rot.shape[0]):
-        h, k, an = _leg_frame(pelvis_rot, pelvis_pos, hip_off, a, b, lo, hi, ankle_pos, foot_rot, f)
-        _put(out, f, 0, h)
-        _put(out, f, 1, k)
-        _put(out, f, 2, an)
 
 
 @_jit
@@ -617,9 +605,16 @@ def _leg_chain(pelvis_rot, pelvis_pos, hip_off, a, b, max_reach, ankle_pos, foot
 
 def leg_chain(pelvis_rot, pelvis_pos, hip_offset, thigh: float, shank: float, ankle_pos, foot_rot, toe_rot,
               slots, offsets, rest_rot, com, solved, seg, col: int, *, max_reach: float = 0.9995) -> np.ndarray:
-    """One leg of a pass: :func:`leg_ik` for the hip, knee and ankle, ``toe_rot (T, 4)`` for
-    the toes, then the leg's forward kinematics from the pelvis and its segments' centres of
-    mass. The leg is ``n`` joints in parent-first order (``slots`` as in :func:`fk_subtree`,
+    """One leg of a walk pass: the local rotations of hip, knee and ankle that put the ankle
+    joint on ``ankle_pos (T, 3)`` with the foot at world rotation ``foot_rot (T, 4)``,
+    ``toe_rot (T, 4)`` for the toes, then the leg's forward kinematics from the pelvis and
+    its segments' centres of mass.
+
+    The pelvis (the hip's parent) is at ``pelvis_rot (T, 4)``, ``pelvis_pos (T, 3)``; the hip
+    ``hip_offset (3,)`` from it. The knee bends towards the foot's levelled forward
+    direction (:func:`humanoid.ik.two_bone` with that pole, never straighter than
+    ``max_reach`` of the leg); the rig's leg bones point along −Y at rest with the knee
+    hinge on +X, their rest rotations the identity. The leg is ``n`` joints in parent-first order (``slots`` as in :func:`fk_subtree`,
     rest ``offsets (n, 3)``, ``rest_rot (n, 4)`` for the joints not solved, segment centres
     ``com (n, 3)``); ``solved`` gives the slots of hip, knee, ankle and toe joint.
 
@@ -636,23 +631,6 @@ def leg_chain(pelvis_rot, pelvis_pos, hip_offset, thigh: float, shank: float, an
                _c(ankle_pos), _c(foot_rot), _c(toe_rot), slots, _c(offsets), _c(rest_rot), _c(com),
                np.ascontiguousarray(solved, dtype=np.int64), rots, seg, int(col))
     return rots
-
-
-def leg_ik(pelvis_rot, pelvis_pos, hip_offset, thigh: float, shank: float, ankle_pos, foot_rot, *, max_reach: float = 0.9995):
-    """Local rotations ``(T, 4)`` of hip, knee and ankle that put the ankle joint on
-    ``ankle_pos (T, 3)`` with the foot at world rotation ``foot_rot (T, 4)``.
-
-    The pelvis (the hip's parent) is at ``pelvis_rot (T, 4)``, ``pelvis_pos (T, 3)``; the hip
-    ``hip_offset (3,)`` from it. The knee bends towards the foot's levelled forward
-    direction (:func:`humanoid.ik.two_bone` with that pole, never straighter than
-    ``max_reach`` of the leg); the rig's leg bones point along −Y at rest with the knee
-    hinge on +X, rest rotations the identity. Per frame, compiled.
-    """
-    T = np.shape(pelvis_rot)[0]
-    out = np.empty((T, 3, 4))
-    _leg(_c(pelvis_rot), _c(pelvis_pos), _c(hip_offset), float(thigh), float(shank), float(max_reach),
-         _c(ankle_pos), _c(foot_rot), out)
-    return out[:, 0], out[:, 1], out[:, 2]
 
 
 # ---------------------------------------------------------------------- signals

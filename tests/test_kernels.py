@@ -18,18 +18,28 @@ def _numpy_leg(pelvis_rot, pelvis_pos, hip_off, a, b, ankle, foot_rot):
     return quat.mul(quat.conj(pelvis_rot), thigh), quat.mul(quat.conj(thigh), shank), quat.mul(quat.conj(shank), foot_rot)
 
 
-def test_leg_ik_equals_the_numpy_two_bone_chain():
-    """Reachable and out-of-reach ankles, feet turned and pitched any way: same rotations;
-    and the compiled hip–knee–ankle chain puts the ankle on its target where it is in reach."""
-    rng = np.random.default_rng(5)
-    T = 500
+def _leg_case(rng, T):
     pelvis_rot = quat.normalize(rng.normal(size=(T, 4)) * [4, 1, 1, 1])
     pelvis_pos = rng.normal(size=(T, 3)) * 0.1 + [0, 0.95, 0]
-    hip_off = np.array([0.09, -0.06, 0.0])
-    a, b = 0.43, 0.42
     ankle = pelvis_pos + rng.normal(size=(T, 3)) * 0.25 - [0, 0.7, 0]
     foot_rot = quat.normalize(rng.normal(size=(T, 4)) * [3, 1, 1, 1])
-    got = kernels.leg_ik(pelvis_rot, pelvis_pos, hip_off, a, b, ankle, foot_rot)
+    return pelvis_rot, pelvis_pos, ankle, foot_rot
+
+
+def test_leg_chain_solves_the_numpy_two_bone_chain():
+    """Reachable and out-of-reach ankles, feet turned and pitched any way: the compiled leg's
+    hip, knee and ankle equal the numpy two-bone chain's, and where the ankle is in reach the
+    chain puts it on its target with the foot as asked."""
+    rng = np.random.default_rng(5)
+    T = 500
+    pelvis_rot, pelvis_pos, ankle, foot_rot = _leg_case(rng, T)
+    hip_off = np.array([0.09, -0.06, 0.0])
+    a, b = 0.43, 0.42
+    offsets = np.vstack((hip_off, [0, -a, 0], [0, -b, 0], [0, -0.05, 0.14]))  # hip, knee, ankle, toes
+    seg = np.empty((T, 4, 3))
+    got = kernels.leg_chain(pelvis_rot, pelvis_pos, hip_off, a, b, ankle, foot_rot, foot_rot, [-1, 0, 1, 2], offsets,
+                            np.tile(quat.IDENTITY, (4, 1)), np.zeros((4, 3)), [0, 1, 2, 3], seg, 0)
+    got = [got[:, k] for k in range(3)]
     want = _numpy_leg(pelvis_rot, pelvis_pos, hip_off, a, b, ankle, foot_rot)
     for g_, w_ in zip(got, want):
         assert np.max(quat.angle_between(g_, w_)) < 1e-9
@@ -107,7 +117,7 @@ def test_mass_moments_equal_their_sums():
     np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-9)
 
 
-def test_leg_chain_is_leg_ik_then_subtree_fk_and_segment_centres():
+def test_leg_chain_is_the_two_bone_chain_then_subtree_fk_and_segment_centres():
     rng = np.random.default_rng(21)
     T, n = 60, 5
     pelvis_rot = quat.normalize(rng.normal(size=(T, 4)) * [4, 1, 1, 1])
@@ -124,9 +134,11 @@ def test_leg_chain_is_leg_ik_then_subtree_fk_and_segment_centres():
     seg = np.full((T, n + 2, 3), np.nan)
     rots = kernels.leg_chain(pelvis_rot, pelvis_pos, hip_off, 0.43, 0.42, ankle, foot_rot, toe_rot, slots, offsets,
                              rest_rot, com, solved, seg, 1)
-    hip, knee, ank = kernels.leg_ik(pelvis_rot, pelvis_pos, hip_off, 0.43, 0.42, ankle, foot_rot)
-    want = np.stack((hip, knee, ank, np.broadcast_to(rest_rot[3], (T, 4)), toe_rot), axis=1)
-    np.testing.assert_array_equal(rots, want)
+    hip, knee, ank = _numpy_leg(pelvis_rot, pelvis_pos, hip_off, 0.43, 0.42, ankle, foot_rot)
+    for k, q in enumerate((hip, knee, ank)):
+        assert np.max(quat.angle_between(rots[:, k], q)) < 1e-9
+    np.testing.assert_array_equal(rots[:, 3], np.broadcast_to(rest_rot[3], (T, 4)))
+    np.testing.assert_array_equal(rots[:, 4], toe_rot)
     wr, wp = kernels.fk_subtree(rots, np.arange(n), slots, offsets, pelvis_rot, pelvis_pos)
     np.testing.assert_allclose(seg[:, 1:-1], kernels.points(wr, wp, np.arange(n), com), atol=1e-15)
     assert np.isnan(seg[:, 0]).all() and np.isnan(seg[:, -1]).all()  # only its own columns written
