@@ -52,7 +52,7 @@ class WalkOptions:
     target_toe_clearance: float = 0.018  # where the foot passes under the body (normal 1.1–1.9 cm at the shoe)
     min_knee_flexion: float = 5.0 * _DEG  # knees never lock straight
     heel_strike_pitch: float = 18.0 * _DEG
-    toe_off_pitch: float = 55.0 * _DEG
+    toe_off_pitch: float = 62.0 * _DEG  # push-off: toes 56° (normal 55–65) within the rig's 70°, knee ≈ 39° (≈ 40)
     pelvis_rotation: float = 4.0 * _DEG
     pelvis_obliquity: float = 4.0 * _DEG
     spine_counter_rotation: float = 3.0 * _DEG

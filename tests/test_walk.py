@@ -173,10 +173,11 @@ def test_random_valid_plans(rig, kind, steps, angle, turn_left, radius, step_sca
 
 
 def test_knees_and_hips_stay_within_their_limits(rig):
-    """Knees never hyperextend and, with the hips, stay inside the rig's ranges of motion."""
+    """Knees never hyperextend and, with the hips and the toes bent at push-off, stay inside
+    the rig's ranges of motion."""
     clip = generate_walk(_plan(rig, fs.Straight(steps=8)), rig).clip
     excess = np.degrees(rig.limit_excess(clip.local_rot))
-    for name in ("l_knee", "r_knee", "l_hip", "r_hip"):
+    for name in ("l_knee", "r_knee", "l_hip", "r_hip", "l_metatarsophalangeal", "r_metatarsophalangeal"):
         assert excess[:, rig.index(name)].max() < 0.01, name
     from humanoid import quat
 
@@ -193,13 +194,16 @@ def test_the_keys_alone_stay_close_to_the_clip(rig):
     assert 0.0 < err["keys_only_root_error_max_m"] < 0.002
 
 
-def test_the_stance_leg_is_not_crouched(rig):
+def test_the_stance_leg_is_not_crouched_and_pushes_off(rig):
     """The pelvis rides the stance legs' reach: the knee's loading peak and the centre of mass's
-    rise and fall near normal walking (REFERENCE §4: 15–20°, ≈4.6 cm)."""
+    rise and fall near normal walking (REFERENCE §4: 15–20°, ≈4.6 cm); the rear foot rolls
+    over its toes at push-off (toes 55–65°, knee ≈ 40° at toe off)."""
     plan = _plan(rig, fs.Straight(steps=12))
     report = walk_report(generate_walk(plan, rig), plan)
     assert report.figure("knee_peak_loading").value <= 22.0
     assert 3.5 <= report.figure("com_vertical_excursion").value <= 6.0
+    assert 50.0 <= report.figure("toe_peak_dorsiflexion").value <= 65.0
+    assert 33.0 <= report.figure("knee_at_toe_off").value <= 47.0
 
 
 def test_swing_ankles_stay_within_their_limit_on_level_ground(rig):
