@@ -415,10 +415,17 @@ class Ground:
 
     def height(self, xz) -> np.ndarray:
         """Ground height under points ``(..., 2)`` ``(x, z)`` or ``(..., 3)`` positions, shape ``(...)``."""
+        if not self.patches:  # flat: only the points' shape and finiteness matter (no copy of them)
+            a = np.asarray(xz, dtype=np.float64)
+            if a.ndim == 0 or a.shape[-1] not in (2, 3):
+                _xz(a, "xz")  # raises, naming the shape
+            with np.errstate(over="ignore", invalid="ignore"):
+                total = np.add.reduce(a[..., 0], axis=None) + np.add.reduce(a[..., -1], axis=None)
+            if not np.isfinite(total):
+                _xz(a, "xz")  # raises if a value is not finite
+            return np.full(a.shape[:-1], self.default)
         pts = _xz(xz, "xz")
         shape = pts.shape[:-1]
-        if not self.patches:
-            return np.full(shape, self.default)
         best = np.full(shape, -np.inf)
         nearest_d = np.full(shape, np.inf)
         nearest_h = np.zeros(shape)
