@@ -86,8 +86,8 @@ class Clip:
         if rot.shape != (T, J, 4):
             raise ValueError(f"local_rot must have shape ({T}, {J}, 4) for skeleton {self.skeleton.name!r}, got {rot.shape}")
         n = np.sqrt(np.einsum("...i,...i->...", rot, rot))
-        bad = ~np.isfinite(n) | (np.abs(n - 1.0) > 1e-5)
-        if np.any(bad):
+        if not np.max(np.abs(n - 1.0), initial=0.0) <= 1e-5:  # (NaN compares false: also caught)
+            bad = ~np.isfinite(n) | (np.abs(n - 1.0) > 1e-5)
             f, j = (int(v) for v in np.argwhere(bad)[0])
             raise ValueError(
                 f"local_rot of joint {self.skeleton.names[j]!r} at frame {f} is not a unit quaternion (norm {n[f, j]})"
