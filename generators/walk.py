@@ -268,10 +268,7 @@ def generate_walk(plan, skeleton: Skeleton, options: WalkOptions | None = None) 
     key_idx = _key_frames(t, tracks, opts)
     kt = t[key_idx]
     upper_keys = _upper_body(body, signals, key_idx)
-    moving = np.flatnonzero(np.any(upper_keys != upper_keys[:1], axis=(0, 2)))  # the others hold their key
-    upper = np.empty((T,) + upper_keys.shape[1:])
-    upper[:] = upper_keys[0]
-    upper[:, moving] = interp.squad(kt, upper_keys[:, moving], t, clamp=True)
+    upper = interp.squad(kt, upper_keys, t, clamp=True)  # (the many joints at rest are held, not interpolated)
     legs = _LegModel(body, upper, t, g, support_height, _hip_offsets(body, signals)[2], terrain)
 
     def build(root_xz, tracks, poses, tune=False):
@@ -590,8 +587,9 @@ def _tune_lift(body: _Body, tracks, poses, t, signals, root_xz, root_y, opts: Wa
         bumps = lift_bumps(np.nan_to_num(pose.swing_phase))  # (2, n): early, mid
         d_xz2 = np.sum((hip - pose.ankle_pos)[:, [0, 2]] ** 2, -1)
         d_y = hip[:, 1] - pose.ankle_pos[:, 1]
-        low0 = _sole_clearance(body, side, pose, ground, heel=False)
-        heel0 = _sole_clearance(body, side, pose, ground, heel=True)
+        if not ground.is_flat:  # the foot as it is (no ankle limit there): its soles move with the lift
+            low0 = _sole_clearance(body, side, pose, ground, heel=False)
+            heel0 = _sole_clearance(body, side, pose, ground, heel=True)
         limit_w, limit_lo = _ankle_limit(body, side, pose)
         ph = np.nan_to_num(pose.swing_phase)
         # each swing's frames are one run of ``ts``; windows of its phase, as masks

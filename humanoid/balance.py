@@ -159,13 +159,18 @@ def _xz(points, name: str = "points") -> np.ndarray:
         raise ValueError(f"{name} must have shape (..., 2) (x, z) or (..., 3) (x, y, z), got shape {a.shape}")
     if a.shape[-1] == 3:
         a = a[..., [0, 2]]
-    # a finite sum means finite values (the element-wise test only when it is not: NaN, ±inf
-    # or an overflow of huge values)
-    with np.errstate(over="ignore", invalid="ignore"):
-        total = np.add.reduce(a, axis=None)
-    if not np.isfinite(total) and not np.all(np.isfinite(a)):
+    if not _finite(a):
         raise ValueError(f"{name} contains non-finite values")
     return a
+
+
+def _finite(*arrays) -> bool:
+    """Whether every value is finite: a finite sum says so at once (the element-wise test only
+    when it is not: NaN, ±inf, or an overflow of huge values)."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        if np.isfinite(sum(np.add.reduce(a, axis=None) for a in arrays)):
+            return True
+    return all(np.all(np.isfinite(a)) for a in arrays)
 
 
 def _cross2(a, b) -> np.ndarray:
@@ -417,12 +422,8 @@ class Ground:
         """Ground height under points ``(..., 2)`` ``(x, z)`` or ``(..., 3)`` positions, shape ``(...)``."""
         if not self.patches:  # flat: only the points' shape and finiteness matter (no copy of them)
             a = np.asarray(xz, dtype=np.float64)
-            if a.ndim == 0 or a.shape[-1] not in (2, 3):
-                _xz(a, "xz")  # raises, naming the shape
-            with np.errstate(over="ignore", invalid="ignore"):
-                total = np.add.reduce(a[..., 0], axis=None) + np.add.reduce(a[..., -1], axis=None)
-            if not np.isfinite(total):
-                _xz(a, "xz")  # raises if a value is not finite
+            if a.ndim == 0 or a.shape[-1] not in (2, 3) or not _finite(a[..., 0], a[..., -1]):
+                _xz(a, "xz")  # raises, naming the shape or the non-finite values
             return np.full(a.shape[:-1], self.default)
         pts = _xz(xz, "xz")
         shape = pts.shape[:-1]
@@ -1709,14 +1710,9 @@ def _chord_detrend(y: np.ndarray, t: np.ndarray) -> np.ndarray:
     return y - (y[0] + u * (y[-1] - y[0]))
 
 
-def _window(t: np.ndarray, lo: float, hi: float) -> np.ndarray:
-    """Frames with ``lo <= t <= hi`` (to a nanosecond-scale tolerance); ``t`` is increasing."""
-    eps = 1e-9 * max(1.0, abs(hi))
-    return np.arange(np.searchsorted(t, lo - eps, side="left"), np.searchsorted(t, hi + eps, side="right"))
-
-
 def _windows(t: np.ndarray, lo, hi) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`_window` for many windows at once: the frame ranges ``[start, stop)``."""
+    """Frame ranges ``[start, stop)`` of ``lo <= t <= hi`` (to a nanosecond-scale tolerance),
+    for many windows at once; ``t`` is increasing."""
     lo, hi = np.asarray(lo, dtype=np.float64), np.asarray(hi, dtype=np.float64)
     eps = 1e-9 * np.maximum(1.0, np.abs(hi))
     return np.searchsorted(t, lo - eps, side="left"), np.searchsorted(t, hi + eps, side="right")

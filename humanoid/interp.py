@@ -156,18 +156,25 @@ def _prep_rots(key_rots, n_keys: int, name: str = "key_rots") -> tuple[np.ndarra
     """
     q = _check_keys(key_rots, n_keys, name, last=4)
     lead = q.shape[1:-1]
-    c = np.ascontiguousarray(np.moveaxis(q.reshape(n_keys, -1, 4), -1, 0))
+    return _normalised(q.reshape(n_keys, -1, 4), lead, name), lead
+
+
+def _normalised(flat: np.ndarray, lead: tuple, name: str, tracks=None) -> np.ndarray:
+    """:func:`_prep_rots` on checked keys ``flat (K, J, 4)``, of the tracks ``tracks`` only (all
+    by default); a zero quaternion is named by its index in the caller's array."""
+    c = np.ascontiguousarray(np.moveaxis(flat if tracks is None else flat[:, tracks], -1, 0))
     n = np.sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2] + c[3] * c[3])
     bad = n < 1e-12
     if bad.any():
         k, j = (int(i) for i in np.argwhere(bad)[0])
+        j = j if tracks is None else int(tracks[j])
         where = [k] + (list(np.unravel_index(j, lead)) if lead else [])
         raise ValueError(f"{name}: zero quaternion at index {[int(i) for i in where]} cannot be normalised")
     c /= n
     d = c[0, 1:] * c[0, :-1] + c[1, 1:] * c[1, :-1] + c[2, 1:] * c[2, :-1] + c[3, 1:] * c[3, :-1]
     if (d < 0.0).any():
         c[:, 1:] *= np.cumprod(np.where(d < 0.0, -1.0, 1.0), axis=0)
-    return c, lead
+    return c
 
 
 def _parse_queries(t, name: str = "t") -> tuple[np.ndarray, bool]:
@@ -737,17 +744,22 @@ def squad(key_times, key_rots, t, *, clamp: bool = False) -> np.ndarray:
     True
     """
     kt = _check_times(key_times)
-    c, lead = _prep_rots(key_rots, kt.shape[0])
+    q = _check_keys(key_rots, kt.shape[0], "key_rots", last=4)
+    lead = q.shape[1:-1]
+    flat = q.reshape(kt.shape[0], -1, 4)
     tq, scalar = _check_queries(t, kt, clamp)
-    # a track whose keys are all one rotation holds it (squad would give it, up to rounding)
-    held = np.all(c == c[:, :1], axis=(0, 1))
+    # a track whose keys are all one rotation holds it (squad would give it, up to rounding):
+    # only the moving tracks are prepared and interpolated
+    held = ~np.any(np.ptp(flat, axis=0), axis=-1)
     if not held.any():
-        return _finish(_evaluate_common(_squad_table(kt, c), kt, tq, True), lead, scalar)
-    out = np.empty((tq.shape[0], c.shape[2], 4))
-    out[:, held] = c[:, 0, held].T
-    moving = ~held
-    if moving.any():
-        out[:, moving] = _evaluate_common(_squad_table(kt, np.ascontiguousarray(c[:, :, moving])), kt, tq, True)
+        return _finish(_evaluate_common(_squad_table(kt, _normalised(flat, lead, "key_rots")), kt, tq, True), lead, scalar)
+    first = flat[0].copy()
+    first[held] = _normalised(flat[:1], lead, "key_rots", np.flatnonzero(held))[:, 0].T
+    out = np.empty((tq.shape[0], flat.shape[1], 4))
+    out[:] = first  # the held tracks' rotation on every frame (the moving ones are overwritten)
+    moving = np.flatnonzero(~held)
+    if moving.size:
+        out[:, moving] = _evaluate_common(_squad_table(kt, _normalised(flat, lead, "key_rots", moving)), kt, tq, True)
     return _finish(out, lead, scalar)
 
 
