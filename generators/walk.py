@@ -36,6 +36,7 @@ __all__ = ["WalkOptions", "WalkResult", "generate_walk", "walk_report", "walk_gr
 
 _DEG = np.pi / 180.0
 _PELVIS_ACC = 3.0  # m/s²: the pelvis's largest vertical deceleration over a stance leg
+_PELVIS_RISE = 2.5  # m/s²: ... and the bend of its dips, which bounds their acceleration (to 6 m/s² with the above)
 _PELVIS_BLUR = 0.1  # s: the last smoothing of the pelvis height
 _ANKLE_MARGIN = 1.0 * np.pi / 180.0  # the swing ankle stays this far inside its dorsiflexion limit
 _ANKLE_SOFT = 2.0 * np.pi / 180.0  # ... reaching it over this much (a C¹ bound)
@@ -544,10 +545,10 @@ def _root_height(body: _Body, poses, signals, root_xz, fps):
     # blurred to round the dips of double support, then pushed down wherever it still pokes
     # through (a kink here would be a jolt of the whole upper body). A flat erosion in its
     # place lowered the whole stance: knees at 25–30° (normal 5–20).
-    c = 0.5 * _PELVIS_ACC / (fps * fps)
-    half = int(min(np.ceil(np.sqrt(max(float(np.ptp(env)), 1e-6) / c)), 2 * fps))
+    c, c_up = 0.5 * _PELVIS_ACC / (fps * fps), 0.5 * _PELVIS_RISE / (fps * fps)
+    half = int(min(np.ceil(np.sqrt(max(float(np.ptp(env)), 1e-6) / min(c, c_up))), 2 * fps))
     w = max(int(_PELVIS_BLUR * fps), 3)
-    y = _gaussian(kernels.parabolic_opening(env, c, half), w / 3.0)
+    y = _gaussian(kernels.parabolic_opening(env, c, half, c_up), w / 3.0)
     for _ in range(10):
         over = np.maximum(y - env, 0.0)
         if over.max() < 1e-5:

@@ -650,14 +650,16 @@ def _parabolic(y, c, half, sign, out):
         out[i] = best
 
 
-def parabolic_opening(y, c: float, half: int) -> np.ndarray:
-    """Morphological opening of a sampled signal ``y (n,)`` by the parabola ``−c k²``
-    (``k`` in samples, ``|k| <= half``; ends held): the highest curve under ``y`` made of
-    downward parabolas of that curvature, so its second difference never falls below ``−2c``
-    where it leaves ``y``. Erosion ``min_k y[i+k] + c k²``, then dilation ``max_k e[i+k] − c k²``."""
+def parabolic_opening(y, c: float, half: int, c_up: float | None = None) -> np.ndarray:
+    """Morphological opening of a sampled signal ``y (n,)`` by parabolas (``k`` in samples,
+    ``|k| <= half``; ends held): erosion ``e = min_k y[i+k] + c_up k²``, then dilation
+    ``max_k e[i+k] − c k²``. The result lies under ``y``; it is made of downward parabolas of
+    second difference ``−2c`` where it leaves ``y`` (rounding narrow peaks). With the same
+    ``c`` both ways (the default) smooth valleys of any sharpness come back as they are;
+    a gentler ``c_up < c`` also bounds their bend, to ``2c·2c_up / (2c − 2c_up)``."""
     y = _c(y)
     e = np.empty_like(y)
     out = np.empty_like(y)
-    _parabolic(y, float(c), int(half), 1.0, e)
+    _parabolic(y, float(c if c_up is None else c_up), int(half), 1.0, e)
     _parabolic(e, float(c), int(half), -1.0, out)
     return out

@@ -165,6 +165,12 @@ def test_parabolic_opening_by_its_definition():
     op = kernels.parabolic_opening(peak, c, half)
     assert op[100] < peak[100] - 1e-4 and np.min(np.diff(op, 2)[90:110]) >= -2 * c - 1e-15
     np.testing.assert_allclose(kernels.parabolic_opening(-peak, c, half)[5:-5], -peak[5:-5], atol=1e-15)  # (its ends are peaks)
+    # a smooth valley sharper than the parabola: kept as it is, unless a gentler erosion bounds its bend
+    valley = 20 * c * (np.arange(201) - 100.0) ** 2 / 2
+    np.testing.assert_allclose(kernels.parabolic_opening(valley, c, half)[60:140], valley[60:140], atol=1e-12)
+    bent = kernels.parabolic_opening(valley, c, 200, c_up=c / 2)  # (a window as wide as the valley)
+    assert np.all(bent <= valley + 1e-15)
+    assert np.max(np.abs(np.diff(bent, 2))) <= 2 * c * c / (2 * c - c) + 1e-12  # 2c·2c_up / (2c − 2c_up), both ways
 
 
 def test_clamp_feet_bounds_the_ankle_and_leaves_other_feet_alone():

@@ -165,6 +165,8 @@ def test_frame_rate_is_honoured(rig):
 )
 # found by hypothesis: the leading foot came flat 3 ms before the trailing toe off
 @example(kind="arc", steps=3, angle=2.0, turn_left=False, radius=2.0, step_scale=1.0, cadence=117.21875)
+# found by hypothesis: the pelvis followed a sharp dip of the legs' reach at 12.6 m/s², ZMP 10.8 mm out
+@example(kind="arc", steps=3, angle=1.40625, turn_left=False, radius=2.9375, step_scale=1.046875, cadence=108.0)
 def test_random_valid_plans(rig, kind, steps, angle, turn_left, radius, step_scale, cadence):
     path = fs.Straight(steps=steps) if kind == "straight" else fs.Arc(angle=angle if turn_left else -angle, radius=radius)
     base = fs.GaitParams.default_for(_leg(rig))
