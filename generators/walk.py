@@ -36,7 +36,7 @@ __all__ = ["WalkOptions", "WalkResult", "generate_walk", "walk_report", "walk_gr
 
 _DEG = np.pi / 180.0
 _PELVIS_ACC = 3.0  # m/s²: the pelvis's largest vertical deceleration over a stance leg
-_PELVIS_RISE = 2.5  # m/s²: ... and the bend of its dips, which bounds their acceleration (to 6 m/s² with the above)
+_PELVIS_RISE = 2.5  # m/s²: the gentler erosion that bounds its dips' upward acceleration (to 3·2.5/(3−2.5) = 15 m/s²)
 _PELVIS_BLUR = 0.1  # s: the last smoothing of the pelvis height
 _ANKLE_MARGIN = 1.0 * np.pi / 180.0  # the swing ankle stays this far inside its dorsiflexion limit
 _ANKLE_SOFT = 2.0 * np.pi / 180.0  # ... reaching it over this much (a C¹ bound)
