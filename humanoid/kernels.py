@@ -57,25 +57,6 @@ def _qmul(aw, ax, ay, az, bw, bx, by, bz):
     )
 
 
-@_jit
-def _fk(lr, root, parents, offsets, wr, wp):
-    N, J = lr.shape[0], lr.shape[1]
-    for f in range(N):
-        for c in range(4):
-            wr[f, 0, c] = lr[f, 0, c]
-        for c in range(3):
-            wp[f, 0, c] = root[f, c]
-        for j in range(1, J):
-            p = parents[j]
-            aw, ax, ay, az = wr[f, p, 0], wr[f, p, 1], wr[f, p, 2], wr[f, p, 3]
-            bw, bx, by, bz = lr[f, j, 0], lr[f, j, 1], lr[f, j, 2], lr[f, j, 3]
-            wr[f, j, 0], wr[f, j, 1], wr[f, j, 2], wr[f, j, 3] = _qmul(aw, ax, ay, az, bw, bx, by, bz)
-            rx, ry, rz = _rotate(aw, ax, ay, az, offsets[j, 0], offsets[j, 1], offsets[j, 2])
-            wp[f, j, 0] = wp[f, p, 0] + rx
-            wp[f, j, 1] = wp[f, p, 1] + ry
-            wp[f, j, 2] = wp[f, p, 2] + rz
-
-
 @_inline
 def _chain_frame(lr, f, joints, slots, offsets, base_rot, base_pos, wr, wp):
     """World rotations ``wr (n, 4)`` and positions ``wp (n, 3)`` at frame ``f`` of a chain of
@@ -92,6 +73,19 @@ def _chain_frame(lr, f, joints, slots, offsets, base_rot, base_pos, wr, wp):
         wr[k, 0], wr[k, 1], wr[k, 2], wr[k, 3] = _qmul(aw, ax, ay, az, lr[f, j, 0], lr[f, j, 1], lr[f, j, 2], lr[f, j, 3])
         rx, ry, rz = _rotate(aw, ax, ay, az, offsets[k, 0], offsets[k, 1], offsets[k, 2])
         wp[k, 0], wp[k, 1], wp[k, 2] = px + rx, py + ry, pz + rz
+
+
+@_jit
+def _fk(lr, root, slots, offsets, wr, wp):
+    joints = np.arange(1, lr.shape[1])
+    root_rot = lr[:, 0]
+    for f in range(lr.shape[0]):
+        for c in range(4):
+            wr[f, 0, c] = lr[f, 0, c]
+        for c in range(3):
+            wp[f, 0, c] = root[f, c]
+        # every other joint hangs from the root, parents first (slot −1: the root itself)
+        _chain_frame(lr, f, joints, slots, offsets, root_rot, root, wr[f, 1:], wp[f, 1:])
 
 
 @_jit
@@ -124,7 +118,8 @@ def fk(local_rot: np.ndarray, root: np.ndarray, parents: np.ndarray, offsets: np
     N, J = lr.shape[0], lr.shape[1]
     wr = np.empty((N, J, 4))
     wp = np.empty((N, J, 3))
-    _fk(lr, _c(root), np.ascontiguousarray(parents, dtype=np.int64), _c(offsets), wr, wp)
+    slots = np.ascontiguousarray(parents[1:], dtype=np.int64) - 1  # joint j's parent, among joints 1..J-1
+    _fk(lr, _c(root), slots, _c(offsets)[1:], wr, wp)
     return wr, wp
 
 
