@@ -1122,31 +1122,11 @@ def com_trajectory(skeleton: Skeleton, clip: "Clip") -> np.ndarray:
     return _posed(skeleton, clip).com
 
 
-def _second_derivative(t: np.ndarray, f: np.ndarray) -> np.ndarray:
-    """d²f/dt² along axis 0 on non-uniform times.
-
-    Three-point central differences inside (second order on uniform times, exact
-    for quadratics on any grid); four-point one-sided stencils at the two ends
-    (exact for cubics), three-point ones when there are only three frames; zero
-    with fewer than three frames.
-    """
-    T = t.size
-    out = np.zeros_like(f)
-    if T < 3:
-        return out
-    h1 = (t[1:-1] - t[:-2]).reshape((-1,) + (1,) * (f.ndim - 1))
-    h2 = (t[2:] - t[1:-1]).reshape(h1.shape)
-    out[1:-1] = 2.0 * (h1 * f[2:] - (h1 + h2) * f[1:-1] + h2 * f[:-2]) / (h1 * h2 * (h1 + h2))
-    w_first, w_last = _end_stencils(t)
-    n = w_first.size
-    out[0] = np.tensordot(w_first, f[:n], axes=(0, 0))
-    out[-1] = np.tensordot(w_last, f[T - n :], axes=(0, 0))
-    return out
-
-
 def _end_stencils(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Weights of the one-sided second-derivative stencils at the first and last frames
-    (over the first / last four frames, three with only three), exact for cubics."""
+    (over the first / last four frames, three with only three), exact for cubics. Inside,
+    the kernels take three-point central differences on the non-uniform times (second order
+    on uniform ones, exact for quadratics on any grid)."""
     T = t.size
     n = 4 if T >= 4 else 3
     out = []
@@ -1208,7 +1188,7 @@ def zmp_of_points(t, seg, m, *, g: float = G, ground_height=0.0) -> np.ndarray:
         w = np.broadcast_to(np.asarray(m, dtype=np.float64) * g, seg.shape[:-1])
         with np.errstate(divide="ignore", invalid="ignore"):
             return np.einsum("tj,tjk->tk", w, seg[..., [0, 2]]) / w.sum(-1)[:, None]
-    # per frame and mass: the second differences of _second_derivative, summed as above (compiled)
+    # per frame and mass: second differences (three-point inside, _end_stencils at the ends), summed as above (compiled)
     sums = kernels.zmp_sums(t, seg, m, float(g), gh, *_end_stencils(t))
     with np.errstate(divide="ignore", invalid="ignore"):
         return sums[:, :2] / sums[:, 2:3]

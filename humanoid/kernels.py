@@ -279,7 +279,7 @@ def polygon_distances(p, verts, count) -> np.ndarray:
 def _accel_row(t, seg, f, w0, w1, acc):
     """Second time derivatives of every path ``seg[:, j]`` at frame ``f`` into ``acc (J, 3)``:
     three-point differences on non-uniform times inside (as
-    ``humanoid.balance._second_derivative`` writes them), the one-sided stencils ``w0`` /
+    ``tests/test_kernels.py`` writes them in numpy), the one-sided stencils ``w0`` /
     ``w1`` at the first and last frames."""
     T, J = seg.shape[0], seg.shape[1]
     if f == 0 or f == T - 1:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from humanoid import ik, kernels, quat
-from humanoid.balance import _second_derivative
+from humanoid.balance import _end_stencils
 
 
 def _numpy_leg(pelvis_rot, pelvis_pos, hip_off, a, b, ankle, foot_rot):
@@ -55,6 +55,35 @@ def test_leg_chain_solves_the_numpy_two_bone_chain():
     assert np.max(quat.angle_between(quat.mul(knee_w, got[2]), foot_rot)) < 1e-9
 
 
+def _second_derivative(t, f):
+    """d²f/dt² along axis 0 in numpy: three-point differences on the non-uniform times inside,
+    the one-sided stencils of ``balance._end_stencils`` at the ends."""
+    out = np.zeros_like(f)
+    h1 = (t[1:-1] - t[:-2]).reshape((-1,) + (1,) * (f.ndim - 1))
+    h2 = (t[2:] - t[1:-1]).reshape(h1.shape)
+    out[1:-1] = 2.0 * (h1 * f[2:] - (h1 + h2) * f[1:-1] + h2 * f[:-2]) / (h1 * h2 * (h1 + h2))
+    w_first, w_last = _end_stencils(t)
+    n = w_first.size
+    out[0] = np.tensordot(w_first, f[:n], axes=(0, 0))
+    out[-1] = np.tensordot(w_last, f[t.size - n :], axes=(0, 0))
+    return out
+
+
+def test_accelerations_are_exact_for_quadratics_inside_and_cubics_at_the_ends():
+    """The kernels' second differences (read through mass_moments' Σ m r̈ of one unit mass) on
+    uneven times: exact for a quadratic path everywhere, and at the ends for a cubic."""
+    rng = np.random.default_rng(10)
+    for T in (3, 4, 40):
+        t = np.cumsum(rng.uniform(0.005, 0.03, T))
+        quad = np.stack((3 * t**2, -2 * t**2 + t, 0.5 * t**2), -1)[:, None]  # r̈ = (6, −4, 1)
+        acc = kernels.mass_moments(t, quad, np.ones(1), *_end_stencils(t))[:, 3:6]
+        np.testing.assert_allclose(acc, np.broadcast_to([6.0, -4.0, 1.0], (T, 3)), atol=1e-6)
+        if T >= 4:
+            cub = np.stack((t**3, t**3, t**3), -1)[:, None]  # r̈ = 6 t
+            acc = kernels.mass_moments(t, cub, np.ones(1), *_end_stencils(t))[:, 3:6]
+            np.testing.assert_allclose(acc[[0, -1], 0], 6 * t[[0, -1]], rtol=1e-6)
+
+
 def _numpy_zmp(t, seg, m, g, gh):
     acc = _second_derivative(t, seg)
     w = m * (g + acc[..., 1])
@@ -65,8 +94,6 @@ def _numpy_zmp(t, seg, m, g, gh):
 
 
 def test_point_mass_zmp_equals_the_numpy_formula_on_uneven_times():
-    from humanoid.balance import _end_stencils
-
     rng = np.random.default_rng(8)
     for T in (3, 4, 50):
         t = np.cumsum(rng.uniform(0.005, 0.03, T))
@@ -101,8 +128,6 @@ def test_fk_kernel_flat_frames_and_points():
 
 
 def test_mass_moments_equal_their_sums():
-    from humanoid.balance import _end_stencils
-
     rng = np.random.default_rng(9)
     t = np.cumsum(rng.uniform(0.005, 0.03, 40))
     r = rng.normal(size=(40, 6, 3))
