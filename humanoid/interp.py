@@ -66,11 +66,10 @@ make the curve jump); the two outer slerps need none: the keys are made
 hemisphere-continuous and the inner points are used as designed. Values of sine
 and cosine come from ``tan`` of the half angle (exact identities; numpy's
 float64 ``tan`` is several times faster than ``sin``/``cos``), angles from the
-chord formula ``φ/2 = atan2(|a−b|, |a+b|)``, accurate at every angle. Samples
-are processed in blocks of about 2¹⁴ values (frames × joints) so the work stays
-in cache and memory stays bounded; the per-key precompute runs over groups of
-joints for the same reason. Those are the only Python loops: none runs over
-individual frames or keys.
+chord formula ``φ/2 = atan2(|a−b|, |a+b|)``, accurate at every angle. The
+per-segment tables (angles, bases, inner points) are built in numpy, with no
+Python loop over keys; the samples are evaluated from them by one compiled loop
+over frames (:func:`humanoid.kernels.geodesics`, on every core).
 
 Examples
 --------
@@ -91,7 +90,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import quat
+from . import kernels, quat
 
 __all__ = [
     "slerp",
@@ -104,8 +103,6 @@ __all__ = [
     "HermitePath",
 ]
 
-#: Samples (frames × joints) per evaluation block: keeps the work arrays (about 2.5 MB) near the cache.
-_BLOCK = 1 << 14
 #: Half-angle bound of the inner points, ``|log(q_i⁻¹ s)| ≤ π/4`` (the uniform-squad bound).
 _INNER_LIMIT = np.pi / 4
 _TINY = 1e-300
@@ -282,7 +279,7 @@ def slerp(q0, q1, u) -> np.ndarray:
 
 
 # ---------------------------------------------------------------------------
-# per-segment tables and the block kernels
+# per-segment tables
 # ---------------------------------------------------------------------------
 
 
@@ -375,118 +372,17 @@ def _geodesic_table(bases, ends=None, rel=None) -> np.ndarray:
     return table
 
 
-def _geodesic_eval(
-    g: np.ndarray, m: int, u: np.ndarray, out: np.ndarray, tmp: np.ndarray, s1: np.ndarray, s2: np.ndarray, dest=None
-) -> None:
-    """``base·exp(uθn)`` of ``m`` geodesics from gathered rows ``g`` (9m, n, J) into ``out`` (m, 4, n, J).
-
-    ``u`` broadcasts to (n, J); ``tmp`` (m, 4, n, J) and ``s1``, ``s2`` (m, n, J) are scratch.
-    With ``dest`` the sum goes there instead of ``out`` (one write to a strided result).
-    Sine and cosine from ``τ = tan(uθ/2)``: ``sin = 2τ/(1+τ²)``, ``cos = 2/(1+τ²) − 1``.
-    """
-    n = g.shape[1]
-    tau = np.multiply(g[0:m], u, out=s1)  # uθ/2
-    np.tan(tau, out=tau)
-    r2 = np.multiply(tau, tau, out=s2)
-    r2 += 1.0
-    np.divide(2.0, r2, out=r2)  # 2/(1+τ²)
-    np.multiply(tau, r2, out=tau)  # sin(uθ)
-    r2 -= 1.0  # cos(uθ)
-    shape = (m, 4, n, g.shape[2])
-    np.multiply(g[m : 5 * m].reshape(shape), r2[:, None], out=out)
-    np.multiply(g[5 * m : 9 * m].reshape(shape), tau[:, None], out=tmp)
-    np.add(out, tmp, out=out if dest is None else dest)
-
-
-class _Workspace:
-    """Preallocated component-first block buffers, reused across the blocks of one call."""
-
-    def __init__(self, n: int, j: int, m: int):
-        self.gather = np.empty((9 * m, n, j))
-        self.q = np.empty((m, 4, n, j))
-        self.tmp = np.empty((m, 4, n, j))
-        self.pair = [np.empty((m, n, j)) for _ in range(2)]
-        self.s = [np.empty((n, j)) for _ in range(4)]
-
-    def view(self, n: int):
-        return (
-            self.gather[:, :n],
-            self.q[:, :, :n],
-            self.tmp[:, :, :n],
-            [p[:, :n] for p in self.pair],
-            [s[:n] for s in self.s],
-        )
-
-
-def _squad_kernel(g: np.ndarray, u: np.ndarray, h: np.ndarray, out: np.ndarray, ws_view) -> None:
-    """Squad on gathered rows ``g`` (18, n, J); ``u``, ``h = 2u(1−u)`` broadcast to (n, J); result into ``out`` (4, n, J)."""
-    _, q, tmp, (p1, p2), (s1, s2, s3, s4) = ws_view
-    _geodesic_eval(g, 2, u, q, tmp, p1, p2)
-    a, bb = q  # slerp(q_i, q_{i+1}, u), slerp(s_out_i, s_in_{i+1}, u)
-    # inner slerp(a, bb, h), without the shortest-arc flip
-    d = tmp[0]
-    np.subtract(a, bb, out=d)
-    d2 = np.einsum("cij,cij->ij", d, d, out=p1[0])  # |a − bb|² = 4 sin²(φ/2)
-    dn = np.sqrt(d2, out=p1[1])
-    pn = np.subtract(4.0, d2, out=p2[0])
-    np.maximum(pn, 0.0, out=pn)
-    np.sqrt(pn, out=pn)  # |a + bb| = 2 cos(φ/2)
-    tau = np.arctan2(dn, pn, out=s1)  # φ/2
-    np.multiply(tau, h, out=tau)  # hφ/2
-    np.tan(tau, out=tau)
-    r2 = np.multiply(tau, tau, out=s2)
-    r2 += 1.0
-    np.divide(2.0, r2, out=r2)
-    np.multiply(tau, r2, out=tau)  # sin(hφ)
-    r2 -= 1.0  # cos(hφ)
-    sphi = np.multiply(dn, pn, out=s3)
-    sphi *= 0.5  # sin φ
-    np.maximum(sphi, _TINY, out=sphi)  # a == bb exactly: sin(hφ) = 0 too, weights (1, 0)
-    wb = np.divide(tau, sphi, out=tau)
-    cphi = np.multiply(d2, -0.5, out=s4)
-    cphi += 1.0  # cos φ = 1 − |a − bb|²/2
-    np.multiply(cphi, wb, out=cphi)
-    wa = np.subtract(r2, cphi, out=r2)  # sin((1−h)φ)/sin φ = cos(hφ) − cos φ · sin(hφ)/sin φ
-    np.multiply(a, wa, out=a)
-    np.multiply(bb, wb, out=bb)
-    np.add(a, bb, out=out)
-
-
-def _slerp_kernel(g: np.ndarray, u: np.ndarray, out: np.ndarray, ws_view) -> None:
-    _, q, tmp, (p1, p2), _ = ws_view
-    _geodesic_eval(g, 1, u, q, tmp, p1, p2, dest=out[None])
-
-
-def _gather(table: np.ndarray, seg: np.ndarray, g: np.ndarray) -> None:
-    """``g[:, k] = table[:, seg[k]]``: per-segment rows (R, S, J) → per-sample rows (R, n, J).
-
-    ``mode='clip'`` (indices are valid by construction) skips the bounds checks,
-    several times faster than the default.
-    """
-    np.take(table, seg, axis=1, out=g, mode="clip")
-
-
-def _evaluate_common(table: np.ndarray, key_times: np.ndarray, t: np.ndarray, squad_mode: bool) -> np.ndarray:
-    """Evaluate per-segment ``table`` (R, S, J) at common times ``t`` (T,) → (T, J, 4) contiguous."""
+def _evaluate_common(table: np.ndarray, key_times: np.ndarray, t: np.ndarray, squad_mode: bool, out=None, cols=None) -> np.ndarray:
+    """Evaluate per-segment ``table`` (R, S, J) at common times ``t`` (T,) → (T, J, 4)
+    contiguous (compiled: :func:`humanoid.kernels.geodesics`), or into the columns ``cols``
+    of a given ``out`` (T, Jout, 4)."""
     n_t = t.shape[0]
-    n_j = table.shape[2]
-    out = np.empty((n_t, n_j, 4))
+    if out is None:
+        out = np.empty((n_t, table.shape[2], 4))
     if n_t == 0:
         return out
     seg, u, _ = _locate(key_times, t)
-    h = 2.0 * u * (1.0 - u)
-    frames = max(1, _BLOCK // max(n_j, 1))
-    ws = _Workspace(min(frames, n_t), n_j, table.shape[0] // 9)
-    out_t = np.moveaxis(out, -1, 0)  # (4, T, J) view of the contiguous result
-    for f0 in range(0, n_t, frames):  # blocks of ~2¹⁴ samples (cache), not frames
-        f1 = min(f0 + frames, n_t)
-        view = ws.view(f1 - f0)
-        _gather(table, seg[f0:f1], view[0])
-        ub = u[f0:f1, None]
-        if squad_mode:
-            _squad_kernel(view[0], ub, h[f0:f1, None], out_t[:, f0:f1], view)
-        else:
-            _slerp_kernel(view[0], ub, out_t[:, f0:f1], view)
+    kernels.geodesics(table, seg[:, None], u[:, None], squad_mode, out, cols, tiny=_TINY)
     return out
 
 
@@ -759,7 +655,7 @@ def squad(key_times, key_rots, t, *, clamp: bool = False) -> np.ndarray:
     out[:] = first  # the held tracks' rotation on every frame (the moving ones are overwritten)
     moving = np.flatnonzero(~held)
     if moving.size:
-        out[:, moving] = _evaluate_common(_squad_table(kt, _normalised(flat, lead, "key_rots", moving)), kt, tq, True)
+        _evaluate_common(_squad_table(kt, _normalised(flat, lead, "key_rots", moving)), kt, tq, True, out, moving)
     return _finish(out, lead, scalar)
 
 
@@ -845,18 +741,7 @@ def sample_rotation_tracks(tracks, t, *, method: str = "squad", clamp: bool = Fa
     k0 = all_t[pos]
     u = (tq_c - k0) / (all_t[pos + 1] - k0)
     seg = pos - starts[None, :] + seg_base[None, :]
-    frames = max(1, _BLOCK // n_j)
-    ws = _Workspace(min(frames, n_t), n_j, table.shape[0] // 9)
-    out_t = np.moveaxis(out, -1, 0)  # (4, T, J) view of the contiguous result
-    for f0 in range(0, n_t, frames):  # blocks of ~2¹⁴ samples (cache), not frames
-        f1 = min(f0 + frames, n_t)
-        view = ws.view(f1 - f0)
-        _gather(table, seg[f0:f1], view[0])
-        ub = u[f0:f1]
-        if method == "squad":
-            _squad_kernel(view[0], ub, 2.0 * ub * (1.0 - ub), out_t[:, f0:f1], view)
-        else:
-            _slerp_kernel(view[0], ub, out_t[:, f0:f1], view)
+    kernels.geodesics(table[:, :, None], seg, u, method == "squad", out, tiny=_TINY)
     return out[0] if scalar else out
 
 

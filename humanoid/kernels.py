@@ -22,12 +22,14 @@ __all__ = [
     "clamped_clearance",
     "fk",
     "fk_subtree",
+    "geodesics",
     "hulls",
     "leg_chain",
     "mass_moments",
     "parabolic_opening",
     "points",
     "polygon_distances",
+    "unit_quaternions",
     "zmp_sums",
 ]
 
@@ -36,6 +38,16 @@ _jit = nb.njit(cache=True, nogil=True, fastmath=False, boundscheck=False, error_
 # array bookkeeping cost 5x the arithmetic (scalar helpers LLVM inlines anyway; forcing it
 # on them too only lengthened the first compilation, 8 s -> 11 s)
 _inline = nb.njit(cache=True, nogil=True, fastmath=False, boundscheck=False, error_model="numpy", inline="always")
+# the per-frame loops run their frames on all cores (frames are independent); loops that
+# need scratch arrays take them in chunks of frames, one scratch per chunk
+_par = nb.njit(cache=True, nogil=True, fastmath=False, boundscheck=False, error_model="numpy", parallel=True)
+_CHUNK = 128
+
+
+@_inline
+def _chunk(c, T):
+    lo = c * _CHUNK
+    return lo, min(lo + _CHUNK, T)
 
 
 @_jit
@@ -75,11 +87,11 @@ def _chain_frame(lr, f, joints, slots, offsets, base_rot, base_pos, wr, wp):
         wp[k, 0], wp[k, 1], wp[k, 2] = px + rx, py + ry, pz + rz
 
 
-@_jit
+@_par
 def _fk(lr, root, slots, offsets, wr, wp):
     joints = np.arange(1, lr.shape[1])
     root_rot = lr[:, 0]
-    for f in range(lr.shape[0]):
+    for f in nb.prange(lr.shape[0]):
         for c in range(4):
             wr[f, 0, c] = lr[f, 0, c]
         for c in range(3):
@@ -88,16 +100,16 @@ def _fk(lr, root, slots, offsets, wr, wp):
         _chain_frame(lr, f, joints, slots, offsets, root_rot, root, wr[f, 1:], wp[f, 1:])
 
 
-@_jit
+@_par
 def _fk_sub(lr, joints, slots, offsets, base_rot, base_pos, wr, wp):
-    for f in range(lr.shape[0]):
+    for f in nb.prange(lr.shape[0]):
         _chain_frame(lr, f, joints, slots, offsets, base_rot, base_pos, wr[f], wp[f])
 
 
-@_jit
+@_par
 def _points(wr, wp, joints, offsets, out):
     N, K = out.shape[0], out.shape[1]
-    for f in range(N):
+    for f in nb.prange(N):
         for k in range(K):
             j = joints[k]
             rx, ry, rz = _rotate(wr[f, j, 0], wr[f, j, 1], wr[f, j, 2], wr[f, j, 3], offsets[k, 0], offsets[k, 1], offsets[k, 2])
@@ -148,79 +160,81 @@ def points(world_rot: np.ndarray, world_pos: np.ndarray, joints: np.ndarray, off
     return out
 
 
-@_jit
+@_par
 def _hulls(pts, active, tol, order, count):
     T, K = pts.shape[0], pts.shape[1]
-    act = np.empty(K, dtype=np.bool_)
-    nxt = np.empty(K, dtype=np.int64)
-    vert = np.empty(K, dtype=np.bool_)
-    for t in range(T):
-        # near-duplicates of an earlier active point drop out
-        for k in range(K):
-            act[k] = active[t, k]
-            if act[k]:
-                for i in range(k):
-                    if active[t, i]:
-                        dx = pts[t, k, 0] - pts[t, i, 0]
-                        dz = pts[t, k, 1] - pts[t, i, 1]
-                        if np.sqrt(dx * dx + dz * dz) <= tol:
-                            act[k] = False
-                            break
-        n_act = 0
-        for k in range(K):
-            if act[k]:
-                n_act += 1
-        # edge i → j is a hull edge when every other active point lies left of it, or on it
-        for i in range(K):
-            nxt[i] = 0
-            vert[i] = False
-            if not act[i]:
-                continue
-            for j in range(K):
-                if j == i or not act[j]:
+    for ch in nb.prange((T + _CHUNK - 1) // _CHUNK):
+        first, last = _chunk(ch, T)
+        act = np.empty(K, dtype=np.bool_)
+        nxt = np.empty(K, dtype=np.int64)
+        vert = np.empty(K, dtype=np.bool_)
+        for t in range(first, last):
+            # near-duplicates of an earlier active point drop out
+            for k in range(K):
+                act[k] = active[t, k]
+                if act[k]:
+                    for i in range(k):
+                        if active[t, i]:
+                            dx = pts[t, k, 0] - pts[t, i, 0]
+                            dz = pts[t, k, 1] - pts[t, i, 1]
+                            if np.sqrt(dx * dx + dz * dz) <= tol:
+                                act[k] = False
+                                break
+            n_act = 0
+            for k in range(K):
+                if act[k]:
+                    n_act += 1
+            # edge i → j is a hull edge when every other active point lies left of it, or on it
+            for i in range(K):
+                nxt[i] = 0
+                vert[i] = False
+                if not act[i]:
                     continue
-                ex = pts[t, j, 0] - pts[t, i, 0]
-                ez = pts[t, j, 1] - pts[t, i, 1]
-                elen = np.sqrt(ex * ex + ez * ez)
-                e2 = elen * elen if elen > 0 else 1.0
-                tol_e = tol * elen
-                ok = True
-                for k in range(K):
-                    if k == i or k == j or not act[k]:
+                for j in range(K):
+                    if j == i or not act[j]:
                         continue
-                    kx = pts[t, k, 0] - pts[t, i, 0]
-                    kz = pts[t, k, 1] - pts[t, i, 1]
-                    cr = ex * kz - ez * kx
-                    if cr > tol_e:
-                        continue
-                    proj = (ex * kx + ez * kz) / e2
-                    if abs(cr) <= tol_e and proj >= -1e-12 and proj <= 1.0 + 1e-12:
-                        continue
-                    ok = False
-                    break
-                if ok:
-                    nxt[i] = j
+                    ex = pts[t, j, 0] - pts[t, i, 0]
+                    ez = pts[t, j, 1] - pts[t, i, 1]
+                    elen = np.sqrt(ex * ex + ez * ez)
+                    e2 = elen * elen if elen > 0 else 1.0
+                    tol_e = tol * elen
+                    ok = True
+                    for k in range(K):
+                        if k == i or k == j or not act[k]:
+                            continue
+                        kx = pts[t, k, 0] - pts[t, i, 0]
+                        kz = pts[t, k, 1] - pts[t, i, 1]
+                        cr = ex * kz - ez * kx
+                        if cr > tol_e:
+                            continue
+                        proj = (ex * kx + ez * kz) / e2
+                        if abs(cr) <= tol_e and proj >= -1e-12 and proj <= 1.0 + 1e-12:
+                            continue
+                        ok = False
+                        break
+                    if ok:
+                        nxt[i] = j
+                        vert[i] = True
+                        break
+                if n_act == 1:
                     vert[i] = True
-                    break
-            if n_act == 1:
-                vert[i] = True
-        c = 0
-        start = -1
-        for k in range(K):
-            if vert[k]:
-                c += 1
-                if start < 0 or pts[t, k, 0] < pts[t, start, 0] or (
-                    pts[t, k, 0] == pts[t, start, 0] and pts[t, k, 1] < pts[t, start, 1]
-                ):
-                    start = k
-        count[t] = c
-        cur = max(start, 0)
-        for s in range(K):
-            if s < c:
-                order[t, s] = cur
-                cur = nxt[cur]
-            else:
-                order[t, s] = -1
+            c = 0
+            start = -1
+            for k in range(K):
+                if vert[k]:
+                    c += 1
+                    if start < 0 or pts[t, k, 0] < pts[t, start, 0] or (
+                        pts[t, k, 0] == pts[t, start, 0] and pts[t, k, 1] < pts[t, start, 1]
+                    ):
+                        start = k
+            count[t] = c
+            cur = max(start, 0)
+            for s in range(K):
+                if s < c:
+                    order[t, s] = cur
+                    cur = nxt[cur]
+                else:
+                    order[t, s] = -1
 
 
 def hulls(pts: np.ndarray, active: np.ndarray, tol: float):
@@ -239,10 +253,10 @@ def hulls(pts: np.ndarray, active: np.ndarray, tol: float):
     return order, count
 
 
-@_jit
+@_par
 def _poly_dist(p, verts, count, out):
     T = p.shape[0]
-    for f in range(T):
+    for f in nb.prange(T):
         n = count[f]
         if n == 0:
             out[f] = np.nan
@@ -300,44 +314,48 @@ def _accel_row(t, seg, f, w0, w1, acc):
             acc[j, d] = 2.0 * (h1 * seg[f + 1, j, d] - (h1 + h2) * seg[f, j, d] + h2 * seg[f - 1, j, d]) / c
 
 
-@_jit
+@_par
 def _zmp_sums(t, seg, m, g, gh, w0, w1, out):
     T, J = seg.shape[0], seg.shape[1]
-    acc = np.empty((J, 3))
-    for f in range(T):
-        _accel_row(t, seg, f, w0, w1, acc)
-        num_x = num_z = den = mx = my = mz = 0.0
-        for j in range(J):
-            x, y, z = seg[f, j, 0], seg[f, j, 1], seg[f, j, 2]
-            w = m[j] * (g + acc[j, 1])
-            hgt = y - gh[f]
-            den += w
-            num_x += w * x - m[j] * hgt * acc[j, 0]
-            num_z += w * z - m[j] * hgt * acc[j, 2]
-            mx += m[j] * x
-            my += m[j] * y
-            mz += m[j] * z
-        out[f, 0], out[f, 1], out[f, 2], out[f, 3], out[f, 4], out[f, 5] = num_x, num_z, den, mx, my, mz
+    for c in nb.prange((T + _CHUNK - 1) // _CHUNK):
+        lo, hi = _chunk(c, T)
+        acc = np.empty((J, 3))
+        for f in range(lo, hi):
+            _accel_row(t, seg, f, w0, w1, acc)
+            num_x = num_z = den = mx = my = mz = 0.0
+            for j in range(J):
+                x, y, z = seg[f, j, 0], seg[f, j, 1], seg[f, j, 2]
+                w = m[j] * (g + acc[j, 1])
+                hgt = y - gh[f]
+                den += w
+                num_x += w * x - m[j] * hgt * acc[j, 0]
+                num_z += w * z - m[j] * hgt * acc[j, 2]
+                mx += m[j] * x
+                my += m[j] * y
+                mz += m[j] * z
+            out[f, 0], out[f, 1], out[f, 2], out[f, 3], out[f, 4], out[f, 5] = num_x, num_z, den, mx, my, mz
 
 
-@_jit
+@_par
 def _carried_sums(t, root, M, mom, g, gh, w0, w1, out):
     T = root.shape[0]
-    acc = np.empty((1, 3))
     r3 = root.reshape((T, 1, 3))
-    for f in range(T):
-        _accel_row(t, r3, f, w0, w1, acc)
-        ax, ay, az = acc[0, 0], acc[0, 1], acc[0, 2]
-        X, Y, Z = root[f, 0], root[f, 1], root[f, 2]
-        sx, sy, sz, qx, qy, qz, px, pz, rx, rz = mom[f, 0], mom[f, 1], mom[f, 2], mom[f, 3], mom[f, 4], mom[f, 5], mom[f, 6], mom[f, 7], mom[f, 8], mom[f, 9]
-        lift = g + ay
-        h = Y - gh[f]
-        out[f, 0] += lift * (M * X + sx) + X * qy + px - h * (M * ax + qx) - sy * ax - rx
-        out[f, 1] += lift * (M * Z + sz) + Z * qy + pz - h * (M * az + qz) - sy * az - rz
-        out[f, 2] += M * lift + qy
-        out[f, 3] += M * X + sx
-        out[f, 4] += M * Y + sy
-        out[f, 5] += M * Z + sz
+    for c in nb.prange((T + _CHUNK - 1) // _CHUNK):
+        lo, hi = _chunk(c, T)
+        acc = np.empty((1, 3))
+        for f in range(lo, hi):
+            _accel_row(t, r3, f, w0, w1, acc)
+            ax, ay, az = acc[0, 0], acc[0, 1], acc[0, 2]
+            X, Y, Z = root[f, 0], root[f, 1], root[f, 2]
+            sx, sy, sz, qx, qy, qz, px, pz, rx, rz = mom[f, 0], mom[f, 1], mom[f, 2], mom[f, 3], mom[f, 4], mom[f, 5], mom[f, 6], mom[f, 7], mom[f, 8], mom[f, 9]
+            lift = g + ay
+            h = Y - gh[f]
+            out[f, 0] += lift * (M * X + sx) + X * qy + px - h * (M * ax + qx) - sy * ax - rx
+            out[f, 1] += lift * (M * Z + sz) + Z * qy + pz - h * (M * az + qz) - sy * az - rz
+            out[f, 2] += M * lift + qy
+            out[f, 3] += M * X + sx
+            out[f, 4] += M * Y + sy
+            out[f, 5] += M * Z + sz
 
 
 def zmp_sums(t, seg, m, g: float, ground_height, w_first, w_last, *, carried=None) -> np.ndarray:
@@ -361,29 +379,31 @@ def zmp_sums(t, seg, m, g: float, ground_height, w_first, w_last, *, carried=Non
     return out
 
 
-@_jit
+@_par
 def _moments(t, seg, m, w0, w1, out):
     T, J = seg.shape[0], seg.shape[1]
-    acc = np.empty((J, 3))
-    for f in range(T):
-        _accel_row(t, seg, f, w0, w1, acc)
-        sx = sy = sz = qx = qy = qz = px = pz = rx = rz = 0.0
-        for j in range(J):
-            ax, ay, az = acc[j, 0], acc[j, 1], acc[j, 2]
-            x, y, z = seg[f, j, 0], seg[f, j, 1], seg[f, j, 2]
-            mj = m[j]
-            sx += mj * x
-            sy += mj * y
-            sz += mj * z
-            qx += mj * ax
-            qy += mj * ay
-            qz += mj * az
-            px += mj * ay * x
-            pz += mj * ay * z
-            rx += mj * y * ax
-            rz += mj * y * az
-        out[f, 0], out[f, 1], out[f, 2], out[f, 3], out[f, 4] = sx, sy, sz, qx, qy
-        out[f, 5], out[f, 6], out[f, 7], out[f, 8], out[f, 9] = qz, px, pz, rx, rz
+    for c in nb.prange((T + _CHUNK - 1) // _CHUNK):
+        lo, hi = _chunk(c, T)
+        acc = np.empty((J, 3))
+        for f in range(lo, hi):
+            _accel_row(t, seg, f, w0, w1, acc)
+            sx = sy = sz = qx = qy = qz = px = pz = rx = rz = 0.0
+            for j in range(J):
+                ax, ay, az = acc[j, 0], acc[j, 1], acc[j, 2]
+                x, y, z = seg[f, j, 0], seg[f, j, 1], seg[f, j, 2]
+                mj = m[j]
+                sx += mj * x
+                sy += mj * y
+                sz += mj * z
+                qx += mj * ax
+                qy += mj * ay
+                qz += mj * az
+                px += mj * ay * x
+                pz += mj * ay * z
+                rx += mj * y * ax
+                rz += mj * y * az
+            out[f, 0], out[f, 1], out[f, 2], out[f, 3], out[f, 4] = sx, sy, sz, qx, qy
+            out[f, 5], out[f, 6], out[f, 7], out[f, 8], out[f, 9] = qz, px, pz, rx, rz
 
 
 def mass_moments(t, seg, m, w_first, w_last) -> np.ndarray:
@@ -504,22 +524,22 @@ def _clamp_foot(hx, hy, hz, ax_, ay_, az_, fw, fx, fy, fz, w_f, lo_x, scale, a, 
     return _qmul(sw, sx, sy, sz, np.cos(h), k * rx, k * ry, k * rz)
 
 
-@_jit
+@_par
 def _clamp_feet(hip, a, b, max_reach, ankle, foot_rot, weight, lo_x, scale, out):
     lo = abs(a - b) + 1e-6
     hi = (a + b) * max_reach
-    for f in range(hip.shape[0]):
+    for f in nb.prange(hip.shape[0]):
         out[f, 0], out[f, 1], out[f, 2], out[f, 3] = _clamp_foot(
             hip[f, 0], hip[f, 1], hip[f, 2], ankle[f, 0], ankle[f, 1], ankle[f, 2],
             foot_rot[f, 0], foot_rot[f, 1], foot_rot[f, 2], foot_rot[f, 3], weight[f], lo_x, scale, a, b, lo, hi)
 
 
-@_jit
+@_par
 def _clamped_clearance(hip, a, b, max_reach, ankle, lift, foot_rot, toe_rot, weight, lo_x, scale,
                        mtp, heel_pts, fore_pts, ground_y, low, heel):
     lo = abs(a - b) + 1e-6
     hi = (a + b) * max_reach
-    for f in range(hip.shape[0]):
+    for f in nb.prange(hip.shape[0]):
         ax_, ay_, az_ = ankle[f, 0], ankle[f, 1] + lift[f], ankle[f, 2]
         qw, qx, qy, qz = _clamp_foot(hip[f, 0], hip[f, 1], hip[f, 2], ax_, ay_, az_,
                                      foot_rot[f, 0], foot_rot[f, 1], foot_rot[f, 2], foot_rot[f, 3],
@@ -573,29 +593,31 @@ def _put(out, f, k, q):
     out[f, k, 0], out[f, k, 1], out[f, k, 2], out[f, k, 3] = q[0], q[1], q[2], q[3]
 
 
-@_jit
+@_par
 def _leg_chain(pelvis_rot, pelvis_pos, hip_off, a, b, max_reach, ankle_pos, foot_rot, toe_rot,
                slots, offsets, rest_rot, com, solved, rots, seg, col):
     T, n = rots.shape[0], rots.shape[1]
     lo = abs(a - b) + 1e-6
     hi = (a + b) * max_reach
-    wr = np.empty((n, 4))
-    wp = np.empty((n, 3))
     joints = np.arange(n)
-    for f in range(T):
-        h, k, an = _leg_frame(pelvis_rot, pelvis_pos, hip_off, a, b, lo, hi, ankle_pos, foot_rot, f)
-        for j in range(n):
+    for ch in nb.prange((T + _CHUNK - 1) // _CHUNK):
+        first, last = _chunk(ch, T)
+        wr = np.empty((n, 4))
+        wp = np.empty((n, 3))
+        for f in range(first, last):
+            h, k, an = _leg_frame(pelvis_rot, pelvis_pos, hip_off, a, b, lo, hi, ankle_pos, foot_rot, f)
+            for j in range(n):
+                for c in range(4):
+                    rots[f, j, c] = rest_rot[j, c]
+            _put(rots, f, solved[0], h)
+            _put(rots, f, solved[1], k)
+            _put(rots, f, solved[2], an)
             for c in range(4):
-                rots[f, j, c] = rest_rot[j, c]
-        _put(rots, f, solved[0], h)
-        _put(rots, f, solved[1], k)
-        _put(rots, f, solved[2], an)
-        for c in range(4):
-            rots[f, solved[3], c] = toe_rot[f, c]
-        _chain_frame(rots, f, joints, slots, offsets, pelvis_rot, pelvis_pos, wr, wp)
-        for j in range(n):
-            cx, cy, cz = _rotate(wr[j, 0], wr[j, 1], wr[j, 2], wr[j, 3], com[j, 0], com[j, 1], com[j, 2])
-            seg[f, col + j, 0], seg[f, col + j, 1], seg[f, col + j, 2] = wp[j, 0] + cx, wp[j, 1] + cy, wp[j, 2] + cz
+                rots[f, solved[3], c] = toe_rot[f, c]
+            _chain_frame(rots, f, joints, slots, offsets, pelvis_rot, pelvis_pos, wr, wp)
+            for j in range(n):
+                cx, cy, cz = _rotate(wr[j, 0], wr[j, 1], wr[j, 2], wr[j, 3], com[j, 0], com[j, 1], com[j, 2])
+                seg[f, col + j, 0], seg[f, col + j, 1], seg[f, col + j, 2] = wp[j, 0] + cx, wp[j, 1] + cy, wp[j, 2] + cz
 
 
 def leg_chain(pelvis_rot, pelvis_pos, hip_offset, thigh: float, shank: float, ankle_pos, foot_rot, toe_rot,
@@ -628,11 +650,95 @@ def leg_chain(pelvis_rot, pelvis_pos, hip_offset, thigh: float, shank: float, an
     return rots
 
 
+# ---------------------------------------------------------------------- quaternions
+@_par
+def _unit(q, out, worst):
+    for f in nb.prange(q.shape[0]):
+        w = 0.0
+        for j in range(q.shape[1]):
+            n = np.sqrt(q[f, j, 0] * q[f, j, 0] + q[f, j, 1] * q[f, j, 1] + q[f, j, 2] * q[f, j, 2] + q[f, j, 3] * q[f, j, 3])
+            d = abs(n - 1.0)
+            if not d <= w:  # NaN too
+                w = d if d == d else np.inf
+            for c in range(4):
+                out[f, j, c] = q[f, j, c] / n
+        worst[f] = w
+
+
+def unit_quaternions(q) -> tuple[np.ndarray, float]:
+    """``q (T, J, 4)`` divided by its norms (a new array), and the largest ``|norm − 1|``
+    (``inf`` if any norm is not finite), in one pass."""
+    q = _c(q)
+    out = np.empty_like(q)
+    worst = np.empty(q.shape[0])
+    _unit(q, out, worst)
+    return out, float(worst.max(initial=0.0))
+
+
+# ---------------------------------------------------------------------- rotation tracks
+@_inline
+def _geodesic(table, k, m, s, j, uf):
+    """``base·exp(uθn) = cos(uθ) base + sin(uθ) base·(0, n)`` of geodesic ``k`` of segment
+    ``s``, track ``j`` (sine and cosine from ``τ = tan(uθ/2)``, as :mod:`humanoid.interp`)."""
+    tau = np.tan(uf * table[k, s, j])
+    r2 = 2.0 / (1.0 + tau * tau)
+    sn, cs = tau * r2, r2 - 1.0
+    b, c = m + 4 * k, 5 * m + 4 * k
+    return (cs * table[b, s, j] + sn * table[c, s, j], cs * table[b + 1, s, j] + sn * table[c + 1, s, j],
+            cs * table[b + 2, s, j] + sn * table[c + 2, s, j], cs * table[b + 3, s, j] + sn * table[c + 3, s, j])
+
+
+@_par
+def _geodesics(table, seg, u, squad, cols, tiny, out):
+    T, J = seg.shape[0], cols.size
+    m = 2 if squad else 1
+    per_time, per_table = seg.shape[1] > 1, table.shape[2] > 1
+    for f in nb.prange(T):
+        for j in range(J):
+            jj = j if per_time else 0
+            jt = j if per_table else 0
+            s, uf = seg[f, jj], u[f, jj]
+            aw, ax, ay, az = _geodesic(table, 0, m, s, jt, uf)
+            if squad:
+                # the inner slerp(a, b, 2u(1 − u)) without the shortest-arc flip, its angle φ
+                # from |a − b| = 2 sin(φ/2) and |a + b| = 2 cos(φ/2)
+                bw, bx, by, bz = _geodesic(table, 1, m, s, jt, uf)
+                dw, dx, dy, dz = aw - bw, ax - bx, ay - by, az - bz
+                d2 = dw * dw + dx * dx + dy * dy + dz * dz
+                dn = np.sqrt(d2)
+                pn = np.sqrt(max(4.0 - d2, 0.0))
+                tau = np.tan(np.arctan2(dn, pn) * (2.0 * uf * (1.0 - uf)))
+                r2 = 2.0 / (1.0 + tau * tau)
+                wb = tau * r2 / max(0.5 * dn * pn, tiny)  # sin(hφ) / sin φ (a == b: weights (1, 0))
+                wa = (r2 - 1.0) - (1.0 - 0.5 * d2) * wb  # sin((1 − h)φ) / sin φ
+                aw, ax, ay, az = wa * aw + wb * bw, wa * ax + wb * bx, wa * ay + wb * by, wa * az + wb * bz
+            c = cols[j]
+            out[f, c, 0], out[f, c, 1], out[f, c, 2], out[f, c, 3] = aw, ax, ay, az
+
+
+def geodesics(table, seg, u, squad: bool, out, cols=None, *, tiny: float = 1e-300) -> None:
+    """Evaluate rotation tracks from per-segment tables (:mod:`humanoid.interp`'s layout,
+    ``(9m, S, J)``: ``θ/2`` of ``m`` geodesics, their bases, ``base·(0, n)``; ``J = 1`` for
+    tracks whose segments are concatenated along ``S``) at segments ``seg`` with local
+    parameters ``u``, each ``(T, 1)`` (every track alike) or ``(T, J)`` (per track): slerp
+    (``m = 1``) or squad (``m = 2``: the inner slerp of the two geodesics by ``2u(1 − u)``).
+    Track ``j`` goes to ``out[:, cols[j]]`` (``out (T, Jout, 4)`` C-contiguous; ``cols``
+    defaults to ``0..J-1``)."""
+    table = _c(table)
+    seg = np.ascontiguousarray(seg, dtype=np.int64)
+    J = max(table.shape[2], seg.shape[1])
+    cols = np.arange(J, dtype=np.int64) if cols is None else np.ascontiguousarray(cols, dtype=np.int64)
+    if (table.shape[0] != (18 if squad else 9) or not out.flags.c_contiguous or out.dtype != np.float64
+            or cols.size != J or np.shape(u) != seg.shape or table.shape[2] not in (1, J) or seg.shape[1] not in (1, J)):
+        raise ValueError("geodesics: table (18 | 9, S, 1 | J), seg and u (T, 1 | J), out a C-contiguous float64 (T, Jout, 4) array")
+    _geodesics(table, seg, _c(u), bool(squad), cols, float(tiny), out)
+
+
 # ---------------------------------------------------------------------- signals
-@_jit
+@_par
 def _parabolic(y, c, half, sign, out):
     n = y.size
-    for i in range(n):
+    for i in nb.prange(n):
         best = y[i]
         for k in range(1, half + 1):
             q = c * k * k

@@ -17,7 +17,7 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from . import interp, quat
+from . import interp, kernels, quat
 from .skeleton import Skeleton
 
 __all__ = ["Clip", "frame_times", "key_times", "sample_keys"]
@@ -85,8 +85,9 @@ class Clip:
         rot = np.asarray(self.local_rot, dtype=np.float64)
         if rot.shape != (T, J, 4):
             raise ValueError(f"local_rot must have shape ({T}, {J}, 4) for skeleton {self.skeleton.name!r}, got {rot.shape}")
-        n = np.sqrt(np.einsum("...i,...i->...", rot, rot))
-        if not np.max(np.abs(n - 1.0), initial=0.0) <= 1e-5:  # (NaN compares false: also caught)
+        unit, worst = kernels.unit_quaternions(rot)  # a new array: frozen as it is
+        if not worst <= 1e-5:
+            n = np.sqrt(np.einsum("...i,...i->...", rot, rot))
             bad = ~np.isfinite(n) | (np.abs(n - 1.0) > 1e-5)
             f, j = (int(v) for v in np.argwhere(bad)[0])
             raise ValueError(
@@ -95,7 +96,6 @@ class Clip:
         set_ = object.__setattr__
         set_(self, "times", _frozen(t))
         set_(self, "root_translation", _frozen(root))
-        unit = rot / n[..., None]  # a new array: frozen as it is
         unit.setflags(write=False)
         set_(self, "local_rot", unit)
         set_(self, "fps", fps)
