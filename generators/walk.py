@@ -281,11 +281,12 @@ def generate_walk(plan, skeleton: Skeleton, options: WalkOptions | None = None) 
         leg_rots, com, zmp = legs.run(root, poses)
         return (root, leg_rots), (com, zmp), tracks, poses
 
-    # 1. the body's CoM onto the planned CoM (the offset between pelvis and CoM depends on the pose)
-    for it in range(3):
-        planned, (com, zmp), tracks, poses = build(root_xz, tracks, poses, tune=(it == 2))
-        if it < 2:
-            root_xz = root_xz + (com_xz - com[:, [0, 2]])
+    # 1. the body's CoM onto the planned CoM (the offset between pelvis and CoM depends on the
+    #    pose), then the swing lifts tuned on that path (a second correction here changed the
+    #    ZMP's worst margins on the test walks by under 2 mm: the dynamics filter takes it up)
+    planned, (com, zmp), tracks, poses = build(root_xz, tracks, poses)
+    root_xz = root_xz + (com_xz - com[:, [0, 2]])
+    planned, (com, zmp), tracks, poses = build(root_xz, tracks, poses, tune=True)
     # 2. dynamics filter: the multi-body ZMP's departure from the model's is fed back through the
     #    preview servo into the pelvis path (Kajita et al. 2003); the best pass is kept. Its
     #    pose is the clip: the sampled upper body, and the legs solved on every frame (the
@@ -586,56 +587,36 @@ def _tune_lift(body: _Body, tracks, poses, t, signals, root_xz, root_y, opts: Wa
         _, pose = tr.relift(poses[side], t, 0.0)  # the swings without lift
         pose = _frames(pose, in_swing)
         bumps = lift_bumps(np.nan_to_num(pose.swing_phase))  # (2, n): early, mid
-        d_xz2 = np.sum((hip - pose.ankle_pos)[:, [0, 2]] ** 2, -1)
-        d_y = hip[:, 1] - pose.ankle_pos[:, 1]
-        if not ground.is_flat:  # the foot as it is (no ankle limit there): its soles move with the lift
-            low0 = _sole_clearance(body, side, pose, ground, heel=False)
-            heel0 = _sole_clearance(body, side, pose, ground, heel=True)
+        if ground.is_flat:  # the raised foot, pitched where its ankle would overbend: the soles move with both
+            under = float(ground.default)
+        else:  # the foot as it is (no ankle limit there): its soles rise with the lift
+            under = (_sole_clearance(body, side, pose, ground, heel=False), _sole_clearance(body, side, pose, ground, heel=True))
         limit_w, limit_lo = _ankle_limit(body, side, pose)
         ph = np.nan_to_num(pose.swing_phase)
-        # each swing's frames are one run of ``ts``; windows of its phase, as masks
-        k_of = np.searchsorted(np.array([a for a, _ in swings]), ts, side="right") - 1
-        has = np.bincount(k_of, minlength=len(swings)) > 0
-        starts = np.searchsorted(k_of, np.flatnonzero(has))
-        windows = ((ph >= 0.1) & (ph < 0.4), (ph >= 0.4) & (ph <= 0.9), (ph >= 0.25) & (ph <= 0.85))
+        k_of = np.searchsorted(np.array([a for a, _ in swings]), ts, side="right") - 1  # each frame's swing
+        windows = np.stack(((ph >= 0.1) & (ph < 0.4), (ph >= 0.4) & (ph <= 0.9), (ph >= 0.25) & (ph <= 0.85)), -1)
 
         def measure(early, mid):
-            """(swings, 4): peak knee flexion, lowest toe clearance early and mid swing, lowest heel mid swing."""
-            shift = early[k_of] * bumps[0] + mid[k_of] * bumps[1]
-            d2 = d_xz2 + (d_y - shift) ** 2
-            cosk = np.clip((m.thigh**2 + m.shank**2 - d2) / (2 * m.thigh * m.shank), -1, 1)
-            # the raised foot, pitched where its ankle would overbend: the soles move with both
-            if ground.is_flat:
-                low, heel = kernels.clamped_clearance(
-                    hip, m.thigh, m.shank, pose.ankle_pos, shift, pose.foot_rot, pose.toe_rot, limit_w,
-                    limit_lo, _ANKLE_SOFT, body.mtp_from_ankle[side], body.heel_points[side], body.fore_points[side],
-                    float(ground.default),
-                )
-            else:
-                low, heel = low0 + shift, heel0 + shift
-            per_frame = (
-                np.pi - np.arccos(cosk),
-                np.where(windows[0], low, np.inf),
-                np.where(windows[1], low, np.inf),
-                np.where(windows[2], heel, np.inf),
+            """(heights, swings, 4) for lifts (heights, swings) each: peak knee flexion, lowest
+            toe clearance early and mid swing, lowest heel mid swing."""
+            shift = early[:, k_of] * bumps[0] + mid[:, k_of] * bumps[1]
+            return kernels.swing_measures(
+                hip, m.thigh, m.shank, pose.ankle_pos, shift, pose.foot_rot, pose.toe_rot, limit_w, limit_lo,
+                _ANKLE_SOFT, body.mtp_from_ankle[side], body.heel_points[side], body.fore_points[side], under,
+                k_of, len(swings), windows,
             )
-            out = np.zeros((len(swings), 4))
-            out[:, 1:] = np.inf
-            for c, (v, op) in enumerate(zip(per_frame, (np.maximum, np.minimum, np.minimum, np.minimum))):
-                out[has, c] = op.reduceat(v, starts)
-            return out
 
         n = len(swings)
         lifts = np.zeros((n, 2))
         mids = np.linspace(-0.10, 0.30, 9)
-        table = np.stack([measure(lifts[:, 0], np.full(n, h)) for h in mids])
+        table = measure(np.zeros((mids.size, n)), np.repeat(mids[:, None], n, 1))
         for k in range(n):
             lifts[k, 1] = max(
                 np.interp(opts.target_toe_clearance, table[:, k, 2], mids),
                 np.interp(opts.min_toe_clearance / 2, table[:, k, 3], mids),  # the heel, too, stays clear
             )
         earlies = np.linspace(-0.08, 0.24, 9)
-        res = np.stack([measure(np.full(n, h), lifts[:, 1]) for h in earlies])
+        res = measure(np.repeat(earlies[:, None], n, 1), np.broadcast_to(lifts[:, 1], (earlies.size, n)))
         for k in range(n):
             peak, clear = res[:, k, 0], res[:, k, 1]
             h_knee = float(np.interp(opts.knee_peak_swing, peak, earlies)) if peak[-1] > peak[0] else 0.0

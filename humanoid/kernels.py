@@ -19,7 +19,6 @@ import numpy as np
 
 __all__ = [
     "clamp_feet",
-    "clamped_clearance",
     "fk",
     "fk_subtree",
     "geodesics",
@@ -28,6 +27,7 @@ __all__ = [
     "mass_moments",
     "parabolic_opening",
     "points",
+    "swing_measures",
     "polygon_distances",
     "unit_quaternions",
     "zmp_sums",
@@ -535,42 +535,72 @@ def _clamp_feet(hip, a, b, max_reach, ankle, foot_rot, weight, lo_x, scale, out)
 
 
 @_par
-def _clamped_clearance(hip, a, b, max_reach, ankle, lift, foot_rot, toe_rot, weight, lo_x, scale,
-                       mtp, heel_pts, fore_pts, ground_y, low, heel):
+def _swing_measures(hip, a, b, max_reach, ankle, shift, foot_rot, toe_rot, weight, lo_x, scale, mtp, heel_pts,
+                    fore_pts, ground_y, flat, low0, heel0, windows, swing, out):
     lo = abs(a - b) + 1e-6
     hi = (a + b) * max_reach
-    for f in nb.prange(hip.shape[0]):
-        ax_, ay_, az_ = ankle[f, 0], ankle[f, 1] + lift[f], ankle[f, 2]
-        qw, qx, qy, qz = _clamp_foot(hip[f, 0], hip[f, 1], hip[f, 2], ax_, ay_, az_,
-                                     foot_rot[f, 0], foot_rot[f, 1], foot_rot[f, 2], foot_rot[f, 3],
-                                     weight[f], lo_x, scale, a, b, lo, hi)
-        best = np.inf
-        for k in range(heel_pts.shape[0]):
-            _, py, _ = _rotate(qw, qx, qy, qz, heel_pts[k, 0], heel_pts[k, 1], heel_pts[k, 2])
-            best = min(best, ay_ + py)
-        heel[f] = best - ground_y
-        _, my, _ = _rotate(qw, qx, qy, qz, mtp[0], mtp[1], mtp[2])
-        tw, tx, ty, tz = _qmul(qw, qx, qy, qz, toe_rot[f, 0], toe_rot[f, 1], toe_rot[f, 2], toe_rot[f, 3])
-        best = np.inf
-        for k in range(fore_pts.shape[0]):
-            _, py, _ = _rotate(tw, tx, ty, tz, fore_pts[k, 0], fore_pts[k, 1], fore_pts[k, 2])
-            best = min(best, ay_ + my + py)
-        low[f] = best - ground_y
+    H, n = shift.shape[0], shift.shape[1]
+    for h in nb.prange(H):
+        for s in range(out.shape[1]):
+            out[h, s, 0] = 0.0
+            out[h, s, 1] = out[h, s, 2] = out[h, s, 3] = np.inf
+        for f in range(n):
+            lift = shift[h, f]
+            ax_, ay_, az_ = ankle[f, 0], ankle[f, 1] + lift, ankle[f, 2]
+            dx, dy, dz = ax_ - hip[f, 0], ay_ - hip[f, 1], az_ - hip[f, 2]
+            cosk = min(max((a * a + b * b - (dx * dx + dy * dy + dz * dz)) / (2.0 * a * b), -1.0), 1.0)
+            if flat:
+                qw, qx, qy, qz = _clamp_foot(hip[f, 0], hip[f, 1], hip[f, 2], ax_, ay_, az_,
+                                             foot_rot[f, 0], foot_rot[f, 1], foot_rot[f, 2], foot_rot[f, 3],
+                                             weight[f], lo_x, scale, a, b, lo, hi)
+                heel = np.inf
+                for k in range(heel_pts.shape[0]):
+                    _, py, _ = _rotate(qw, qx, qy, qz, heel_pts[k, 0], heel_pts[k, 1], heel_pts[k, 2])
+                    heel = min(heel, ay_ + py)
+                heel -= ground_y
+                _, my, _ = _rotate(qw, qx, qy, qz, mtp[0], mtp[1], mtp[2])
+                tw, tx, ty, tz = _qmul(qw, qx, qy, qz, toe_rot[f, 0], toe_rot[f, 1], toe_rot[f, 2], toe_rot[f, 3])
+                low = np.inf
+                for k in range(fore_pts.shape[0]):
+                    _, py, _ = _rotate(tw, tx, ty, tz, fore_pts[k, 0], fore_pts[k, 1], fore_pts[k, 2])
+                    low = min(low, ay_ + my + py)
+                low -= ground_y
+            else:
+                low, heel = low0[f] + lift, heel0[f] + lift
+            s = swing[f]
+            out[h, s, 0] = max(out[h, s, 0], np.pi - np.arccos(cosk))
+            if windows[f, 0]:
+                out[h, s, 1] = min(out[h, s, 1], low)
+            if windows[f, 1]:
+                out[h, s, 2] = min(out[h, s, 2], low)
+            if windows[f, 2]:
+                out[h, s, 3] = min(out[h, s, 3], heel)
 
 
-def clamped_clearance(hip, thigh: float, shank: float, ankle, lift, foot_rot, toe_rot, weight, lo_x: float,
-                      scale: float, mtp_from_ankle, heel_points, fore_points, ground_y: float, *, max_reach: float = 0.9995):
-    """Over flat ground at ``ground_y``: the lowest heel-line point and the lowest forefoot
-    point above it ``(T,)`` each, for the ankle raised by ``lift (T,)`` and the foot pitched
-    as :func:`clamp_feet` pitches it. The foot's points are offsets from the ankle in the
-    foot's frame (``heel_points (Nh, 3)``), the toes' from the ball joint
-    (``mtp_from_ankle (3,)``, ``fore_points (Nf, 3)``, turned by ``toe_rot (T, 4)``)."""
-    T = np.shape(hip)[0]
-    low, heel = np.empty(T), np.empty(T)
-    _clamped_clearance(_c(hip), float(thigh), float(shank), float(max_reach), _c(ankle), _c(lift), _c(foot_rot),
-                       _c(toe_rot), _c(weight), float(lo_x), float(scale), _c(mtp_from_ankle), _c(heel_points),
-                       _c(fore_points), float(ground_y), low, heel)
-    return low, heel
+def swing_measures(hip, thigh: float, shank: float, ankle, shift, foot_rot, toe_rot, weight, lo_x: float, scale: float,
+                   mtp_from_ankle, heel_points, fore_points, ground, swing, n_swings: int, windows, *, max_reach: float = 0.9995):
+    """For candidate ankle lifts ``shift (H, n)`` over ``n`` swing frames (of swings
+    ``swing (n,)`` in 0..n_swings-1), per candidate and swing ``(H, n_swings, 4)``: the peak
+    knee flexion (the leg from hips ``hip (n, 3)`` to the raised ankle ``ankle (n, 3)``), the
+    lowest forefoot point above the ground over the frames of ``windows[:, 0]`` and of
+    ``windows[:, 1]``, and the lowest heel-line point over ``windows[:, 2]`` (``windows
+    (n, 3)`` bool; a swing without such frames gets ``inf``, and 0 for its knee).
+
+    ``ground`` is a height (flat: the foot is pitched as :func:`clamp_feet` pitches it and its
+    lowest points found on it) or a pair ``(low0, heel0)`` of
+    unlifted clearances ``(n,)`` each (uneven ground: the soles rise with the lift)."""
+    flat = np.ndim(ground) == 0
+    n = np.shape(hip)[0]
+    low0, heel0 = (np.zeros(n), np.zeros(n)) if flat else (_c(ground[0]), _c(ground[1]))
+    out = np.empty((np.shape(shift)[0], int(n_swings), 4))
+    swing = np.ascontiguousarray(swing, dtype=np.int64)
+    if swing.size and (swing.min() < 0 or swing.max() >= n_swings):
+        raise ValueError("swing_measures: swing indices must lie in 0..n_swings-1")
+    _swing_measures(_c(hip), float(thigh), float(shank), float(max_reach), _c(ankle), _c(shift), _c(foot_rot),
+                    _c(toe_rot), _c(weight), float(lo_x), float(scale), _c(mtp_from_ankle), _c(heel_points),
+                    _c(fore_points), float(ground) if flat else 0.0, flat, low0, heel0,
+                    np.ascontiguousarray(windows, dtype=np.bool_), swing, out)
+    return out
 
 
 def clamp_feet(hip, thigh: float, shank: float, ankle, foot_rot, weight, lo_x: float, scale: float, *, max_reach: float = 0.9995):

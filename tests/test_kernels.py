@@ -228,24 +228,41 @@ def test_clamp_feet_bounds_the_ankle_and_leaves_other_feet_alone():
     assert np.all(after[bent, 0] <= lo + np.radians(0.3))
 
 
-def test_clamped_clearance_is_the_clamped_foot_s_lowest_points():
+def test_swing_measures_are_the_clamped_foot_s_lowest_points_and_the_knee_s_peak_per_swing():
     rng = np.random.default_rng(31)
-    T = 200
-    hip = rng.normal(size=(T, 3)) * 0.05 + [0, 0.95, 0]
-    ankle = hip + rng.normal(size=(T, 3)) * [0.2, 0.05, 0.25] - [0, 0.72, 0]
-    foot = quat.normalize(rng.normal(size=(T, 4)) * [6, 1, 0.3, 0.3])
-    toe = quat.normalize(rng.normal(size=(T, 4)) * [6, 1, 0.1, 0.1])
-    lift = rng.uniform(0, 0.05, T)
-    weight = np.ones(T)
+    n, S, H = 240, 5, 3
+    hip = rng.normal(size=(n, 3)) * 0.05 + [0, 0.95, 0]
+    ankle = hip + rng.normal(size=(n, 3)) * [0.2, 0.05, 0.25] - [0, 0.72, 0]
+    foot = quat.normalize(rng.normal(size=(n, 4)) * [6, 1, 0.3, 0.3])
+    toe = quat.normalize(rng.normal(size=(n, 4)) * [6, 1, 0.1, 0.1])
+    shift = rng.uniform(0, 0.05, (H, n))
+    weight = rng.uniform(0, 1, n)
+    swing = np.sort(rng.integers(0, S - 1, n))  # the last swing has no frames
+    windows = rng.uniform(size=(n, 3)) < 0.5
     mtp = np.array([0.0, -0.05, 0.14])
     heel_pts = rng.normal(size=(3, 3)) * 0.03 + [0, -0.07, -0.05]
     fore_pts = rng.normal(size=(3, 3)) * 0.03 + [0, -0.02, 0.04]
-    raised = ankle + lift[:, None] * [0, 1, 0]
-    low, heel = kernels.clamped_clearance(hip, 0.43, 0.42, ankle, lift, foot, toe, weight, np.radians(-30), np.radians(2),
-                                          mtp, heel_pts, fore_pts, 0.01)
-    f = kernels.clamp_feet(hip, 0.43, 0.42, raised, foot, weight, np.radians(-30), np.radians(2))
-    want_heel = np.min(raised[:, None, 1] + quat.rotate(f[:, None], heel_pts)[..., 1], axis=1) - 0.01
-    base = raised + quat.rotate(f, mtp)
-    want_low = np.min(base[:, None, 1] + quat.rotate(quat.mul(f, toe)[:, None], fore_pts)[..., 1], axis=1) - 0.01
-    np.testing.assert_allclose(heel, want_heel, atol=1e-12)
-    np.testing.assert_allclose(low, want_low, atol=1e-12)
+    lo, soft = np.radians(-30), np.radians(2)
+    args = (hip, 0.43, 0.42, ankle, shift, foot, toe, weight, lo, soft, mtp, heel_pts, fore_pts)
+    flat = kernels.swing_measures(*args, 0.01, swing, S, windows)
+    low0, heel0 = rng.normal(size=n) * 0.01, rng.normal(size=n) * 0.01
+    uneven = kernels.swing_measures(*args, (low0, heel0), swing, S, windows)
+
+    def per_swing(v, op, mask, empty):
+        return np.array([op(v[(swing == s) & mask]) if np.any((swing == s) & mask) else empty for s in range(S)])
+
+    for h in range(H):
+        raised = ankle + shift[h, :, None] * [0, 1, 0]
+        d = np.linalg.norm(raised - hip, axis=-1)
+        knee = np.pi - np.arccos(np.clip((0.43**2 + 0.42**2 - d * d) / (2 * 0.43 * 0.42), -1, 1))
+        f = kernels.clamp_feet(hip, 0.43, 0.42, raised, foot, weight, lo, soft)
+        heel = np.min(raised[:, None, 1] + quat.rotate(f[:, None], heel_pts)[..., 1], axis=1) - 0.01
+        base = raised + quat.rotate(f, mtp)
+        low = np.min(base[:, None, 1] + quat.rotate(quat.mul(f, toe)[:, None], fore_pts)[..., 1], axis=1) - 0.01
+        everywhere = np.ones(n, dtype=bool)
+        for got, (lo_, he_) in ((flat[h], (low, heel)), (uneven[h], (low0 + shift[h], heel0 + shift[h]))):
+            np.testing.assert_allclose(got[:, 0], per_swing(knee, np.max, everywhere, 0.0), atol=1e-12)
+            np.testing.assert_allclose(got[:, 1], per_swing(lo_, np.min, windows[:, 0], np.inf), atol=1e-12)
+            np.testing.assert_allclose(got[:, 2], per_swing(lo_, np.min, windows[:, 1], np.inf), atol=1e-12)
+            np.testing.assert_allclose(got[:, 3], per_swing(he_, np.min, windows[:, 2], np.inf), atol=1e-12)
+    assert np.isinf(flat[:, S - 1, 1:]).all() and np.all(flat[:, S - 1, 0] == 0)
