@@ -38,8 +38,10 @@ _jit = nb.njit(cache=True, nogil=True, fastmath=False, boundscheck=False, error_
 # array bookkeeping cost 5x the arithmetic (scalar helpers LLVM inlines anyway; forcing it
 # on them too only lengthened the first compilation, 8 s -> 11 s)
 _inline = nb.njit(cache=True, nogil=True, fastmath=False, boundscheck=False, error_model="numpy", inline="always")
-# the per-frame loops run their frames on all cores (frames are independent); loops that
-# need scratch arrays take them in chunks of frames, one scratch per chunk
+# the heavy per-frame loops run their frames on all cores (frames are independent; loops
+# that need scratch arrays take them in chunks of frames, one scratch per chunk). Each
+# parallel kernel adds about a second to the first compilation, so the light ones stay
+# serial (``prange`` there is a plain range)
 _par = nb.njit(cache=True, nogil=True, fastmath=False, boundscheck=False, error_model="numpy", parallel=True)
 _CHUNK = 128
 
@@ -100,7 +102,7 @@ def _fk(lr, root, slots, offsets, wr, wp):
         _chain_frame(lr, f, joints, slots, offsets, root_rot, root, wr[f, 1:], wp[f, 1:])
 
 
-@_par
+@_jit
 def _fk_sub(lr, joints, slots, offsets, base_rot, base_pos, wr, wp):
     for f in nb.prange(lr.shape[0]):
         _chain_frame(lr, f, joints, slots, offsets, base_rot, base_pos, wr[f], wp[f])
@@ -160,7 +162,7 @@ def points(world_rot: np.ndarray, world_pos: np.ndarray, joints: np.ndarray, off
     return out
 
 
-@_par
+@_jit
 def _hulls(pts, active, tol, order, count):
     T, K = pts.shape[0], pts.shape[1]
     for ch in nb.prange((T + _CHUNK - 1) // _CHUNK):
@@ -253,7 +255,7 @@ def hulls(pts: np.ndarray, active: np.ndarray, tol: float):
     return order, count
 
 
-@_par
+@_jit
 def _poly_dist(p, verts, count, out):
     T = p.shape[0]
     for f in nb.prange(T):
@@ -336,7 +338,7 @@ def _zmp_sums(t, seg, m, g, gh, w0, w1, out):
             out[f, 0], out[f, 1], out[f, 2], out[f, 3], out[f, 4], out[f, 5] = num_x, num_z, den, mx, my, mz
 
 
-@_par
+@_jit
 def _carried_sums(t, root, M, mom, g, gh, w0, w1, out):
     T = root.shape[0]
     r3 = root.reshape((T, 1, 3))
@@ -379,7 +381,7 @@ def zmp_sums(t, seg, m, g: float, ground_height, w_first, w_last, *, carried=Non
     return out
 
 
-@_par
+@_jit
 def _moments(t, seg, m, w0, w1, out):
     T, J = seg.shape[0], seg.shape[1]
     for c in nb.prange((T + _CHUNK - 1) // _CHUNK):
@@ -765,7 +767,7 @@ def geodesics(table, seg, u, squad: bool, out, cols=None, *, tiny: float = 1e-30
 
 
 # ---------------------------------------------------------------------- signals
-@_par
+@_jit
 def _parabolic(y, c, half, sign, out):
     n = y.size
     for i in nb.prange(n):
