@@ -1,13 +1,15 @@
 """Compiled inner loops (numba) for the per-frame, per-joint work that numpy can only do in
 many small passes: forward kinematics, points carried by joints, support hulls and the
-distances to them, the point-mass ZMP's sums, and the walk's legs (IK, subtree FK, the
-swing ankle's limit, toe clearance) and pelvis-height smoothing.
+distances to them, the point-mass ZMP's sums, rotation tracks sampled from their segment
+tables (squad, slerp), unit-quaternion checks, and the walk's legs (IK, subtree FK, the
+swing ankle's limit, the swing-lift measures) and pelvis-height smoothing. The heavy
+per-frame loops run on every core.
 
 Each kernel takes float64 arrays with the frames along the first axis and returns new ones
 (or fills a given one); callers validate (the public entry points are in
-:mod:`humanoid.skeleton`, :mod:`humanoid.balance` and the generators). Compiled code is
-cached on disk (``cache=True``): the first run on a machine compiles for about 8 s, later
-ones load in a fraction of a second.
+:mod:`humanoid.skeleton`, :mod:`humanoid.interp`, :mod:`humanoid.balance` and the
+generators). Compiled code is cached on disk (``cache=True``): the first run on a machine
+compiles for about 17 s, later ones load in a fraction of a second.
 
 Conventions as everywhere: quaternions (w, x, y, z), active rotations ``v' = q v q⁻¹``.
 """
