@@ -595,7 +595,7 @@ class _Posed:
 
     @property
     def com(self) -> np.ndarray:
-        return self._get("com", lambda: self.skeleton.center_of_mass(*self.world))
+        return self._get("com", lambda: self.skeleton.mass_centre(self.segments))
 
     @property
     def segments(self) -> np.ndarray:
@@ -1030,18 +1030,12 @@ def contact_checks(
     world_rot, world_pos = posed.world
     sites = schedule.sites
     pos = posed.sites(sites)  # (T, S, 3)
-    h = pos[..., 1] - ground.height(pos)
-    xz = pos[..., [0, 2]]
     c = schedule.contact
     feet = _feet(skeleton, sites, schedule.feet)
     checks: list[Check] = []
 
-    # (a) contact height and (b) drift within each contact run, per foot
-    start = c & ~np.vstack((np.zeros((1, c.shape[1]), bool), c[:-1]))
-    run0 = np.maximum.accumulate(np.where(start, np.arange(T)[:, None], 0), axis=0)
-    p0 = np.take_along_axis(xz, run0[..., None], axis=0)
-    drift = np.where(c, np.linalg.norm(xz - p0, axis=-1), 0.0)
-    habs = np.where(c, np.abs(h), 0.0)
+    # (a) contact height and (b) drift within each contact run (from the run's first frame), per foot
+    habs, drift = kernels.contact_runs(pos, pos[..., 1] - ground.height(pos), c)
     for foot, members in feet.items():
         m = np.array(members)
         if not c[:, m].any():

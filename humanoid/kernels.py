@@ -21,11 +21,13 @@ import numpy as np
 
 __all__ = [
     "clamp_feet",
+    "contact_runs",
     "fk",
     "fk_subtree",
     "geodesics",
     "hulls",
     "leg_chain",
+    "mass_centre",
     "mass_moments",
     "parabolic_opening",
     "points",
@@ -410,6 +412,28 @@ def _moments(t, seg, m, w0, w1, out):
             out[f, 5], out[f, 6], out[f, 7], out[f, 8], out[f, 9] = qz, px, pz, rx, rz
 
 
+@_jit
+def _mass_centre(seg, m, out):
+    total = 0.0
+    for j in range(m.size):
+        total += m[j]
+    for f in range(seg.shape[0]):
+        x = y = z = 0.0
+        for j in range(m.size):
+            x += m[j] * seg[f, j, 0]
+            y += m[j] * seg[f, j, 1]
+            z += m[j] * seg[f, j, 2]
+        out[f, 0], out[f, 1], out[f, 2] = x / total, y / total, z / total
+
+
+def mass_centre(seg, m) -> np.ndarray:
+    """The centre of masses ``m (J,)`` (total > 0) at ``seg (T, J, 3)``: ``(T, 3)``."""
+    seg = _c(seg)
+    out = np.empty((seg.shape[0], 3))
+    _mass_centre(seg, _c(m), out)
+    return out
+
+
 def mass_moments(t, seg, m, w_first, w_last) -> np.ndarray:
     """Per-frame moments ``(T, 10)`` of masses ``m (J,)`` on paths ``seg (T, J, 3)``:
     ``Σ m r`` (3), ``Σ m r̈`` (3), ``Σ m r̈_y r_x``, ``Σ m r̈_y r_z``, ``Σ m r_y r̈_x``,
@@ -682,6 +706,33 @@ def leg_chain(pelvis_rot, pelvis_pos, hip_offset, thigh: float, shank: float, an
                _c(ankle_pos), _c(foot_rot), _c(toe_rot), slots, _c(offsets), _c(rest_rot), _c(com),
                np.ascontiguousarray(solved, dtype=np.int64), rots, seg, int(col))
     return rots
+
+
+# ---------------------------------------------------------------------- contacts
+@_jit
+def _contact_runs(pos, h, contact, habs, drift):
+    T, S = contact.shape[0], contact.shape[1]
+    for s in range(S):
+        x0 = z0 = 0.0
+        for f in range(T):
+            if not contact[f, s]:
+                habs[f, s] = drift[f, s] = 0.0
+                continue
+            if f == 0 or not contact[f - 1, s]:  # a run starts: its first position
+                x0, z0 = pos[f, s, 0], pos[f, s, 2]
+            dx, dz = pos[f, s, 0] - x0, pos[f, s, 2] - z0
+            drift[f, s] = np.sqrt(dx * dx + dz * dz)
+            habs[f, s] = abs(h[f, s])
+
+
+def contact_runs(pos, h, contact) -> tuple[np.ndarray, np.ndarray]:
+    """Per frame and point, for points ``pos (T, S, 3)`` at heights ``h (T, S)`` above the
+    ground and ``contact (T, S)``: ``|h|`` and the horizontal distance from where the point's
+    run of contact frames began, ``(T, S)`` each (0 out of contact)."""
+    c = np.ascontiguousarray(contact, dtype=np.bool_)
+    habs, drift = np.empty(c.shape), np.empty(c.shape)
+    _contact_runs(_c(pos), _c(h), c, habs, drift)
+    return habs, drift
 
 
 # ---------------------------------------------------------------------- quaternions

@@ -438,11 +438,19 @@ class Skeleton:
 
     def center_of_mass(self, world_rot, world_pos) -> np.ndarray:
         """Whole-body centre of mass ``(..., 3)`` from the segment masses."""
-        total = self.mass.sum()
-        if total <= 0:
+        return self.mass_centre(self.segment_com_positions(world_rot, world_pos))
+
+    def mass_centre(self, segment_coms) -> np.ndarray:
+        """Whole-body centre of mass ``(..., 3)`` from segment centres ``(..., J, 3)``
+        (:meth:`segment_com_positions`)."""
+        if self.mass.sum() <= 0:
             raise SkeletonError(f"skeleton {self.name!r} has no segment masses; cannot compute a centre of mass")
-        seg = self.segment_com_positions(world_rot, world_pos)
-        return np.einsum("...jk,j->...k", seg, self.mass) / total
+        seg = np.asarray(segment_coms, dtype=np.float64)
+        if seg.ndim >= 2 and seg.shape[-2:] == (self.num_joints, 3):
+            lead = seg.shape[:-2]
+            out = kernels.mass_centre(seg.reshape(-1, self.num_joints, 3), self.mass)
+            return out.reshape(lead + (3,))
+        return np.einsum("...jk,j->...k", seg, self.mass) / self.mass.sum()
 
     def limit_excess(self, local_rot) -> np.ndarray:
         """By how much each joint exceeds its limits, ``(..., J, 3)`` radians (0 where within).

@@ -266,3 +266,22 @@ def test_swing_measures_are_the_clamped_foot_s_lowest_points_and_the_knee_s_peak
             np.testing.assert_allclose(got[:, 2], per_swing(lo_, np.min, windows[:, 1], np.inf), atol=1e-12)
             np.testing.assert_allclose(got[:, 3], per_swing(he_, np.min, windows[:, 2], np.inf), atol=1e-12)
     assert np.isinf(flat[:, S - 1, 1:]).all() and np.all(flat[:, S - 1, 0] == 0)
+
+def test_contact_runs_measure_from_each_run_s_first_frame():
+    rng = np.random.default_rng(32)
+    T, S = 300, 7
+    pos = rng.normal(size=(T, S, 3))
+    h = rng.normal(size=(T, S))
+    c = rng.uniform(size=(T, S)) < 0.7
+    c[0, 0] = True  # a run from the first frame
+    habs, drift = kernels.contact_runs(pos, h, c)
+    for s in range(S):
+        start = None
+        for f in range(T):
+            if not c[f, s]:
+                assert habs[f, s] == drift[f, s] == 0.0
+                start = None
+                continue
+            start = f if start is None else start
+            assert habs[f, s] == abs(h[f, s])
+            np.testing.assert_allclose(drift[f, s], np.hypot(*(pos[f, s, [0, 2]] - pos[start, s, [0, 2]])), rtol=1e-15, atol=0)
