@@ -209,6 +209,8 @@ def _wrap(angle: float) -> float:
 
 
 def _real(value, what: str, error=FootprintError) -> float:
+    if isinstance(value, float) and math.isfinite(value):  # the common case, first (bool is no float)
+        return float(value)
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise error(f"{what} must be a number, got {type(value).__name__} {value!r}")
     value = float(value)
@@ -257,7 +259,10 @@ class Footprint:
         pos = self.position
         if isinstance(pos, (str, bytes)) or not isinstance(pos, (Sequence, np.ndarray)) or len(pos) != 2:
             raise FootprintError(f"field 'position' must be [x, z], two numbers, got {pos!r}")
-        pos = np.array([_real(p, "field 'position'") for p in pos])
+        if isinstance(pos, np.ndarray) and pos.dtype == np.float64 and pos.shape == (2,) and math.isfinite(pos[0] + pos[1]):
+            pos = pos.copy()  # already two finite floats (as the planner makes them)
+        else:
+            pos = np.array([_real(p, "field 'position'") for p in pos])
         pos.setflags(write=False)
         object.__setattr__(self, "position", pos)
         object.__setattr__(self, "heading", _real(self.heading, "field 'heading'"))
@@ -575,48 +580,77 @@ def validate(footprints: Sequence[Footprint], leg_length: float, params: GaitPar
                 f"{shortest:.3f} s ({MIN_SWING:g} × √(L/g)) for a leg of {leg:.3f} m at g = {gravity:g} m/s²"
             )
 
-    for k in range(1, len(fps)):
-        a, b = fps[k - 1], fps[k]
-        leg_txt = f"for a leg of {leg:.3f} m"
-        step = float(np.linalg.norm(b.world_pos - a.world_pos))
-        if step > MAX_STEP * leg:
+    for k in _steps_near_limits(fps, leg):  # the exact checks, on the steps anywhere near a limit
+        _check_step(fps, k, leg)
+
+
+def _steps_near_limits(fps: list, leg: float) -> np.ndarray:
+    """The steps ``k >= 1`` whose reach, stride, sideways step, cross-over, turn or rise comes
+    within 0.1 % of its limit (all at once; :func:`_check_step` decides on them exactly)."""
+    p = np.array([[f.position[0], f.height, f.position[1]] for f in fps])
+    heading = np.array([f.heading for f in fps])
+    step = np.linalg.norm(p[1:] - p[:-1], axis=-1)
+    stride = np.concatenate(([0.0], np.linalg.norm(p[2:] - p[:-2], axis=-1)))
+    across = np.sum((p[1:] - p[:-1])[:, [0, 2]] * _left(heading[:-1]), axis=-1)
+    sign = np.array([1.0 if f.side == "left" else -1.0 for f in fps[1:]])
+    turn = np.abs((heading[1:] - heading[:-1] + np.pi) % (2 * np.pi) - np.pi)
+    rise = np.abs(p[1:, 1] - p[:-1, 1])
+    near = 0.999
+    flagged = (
+        (step > near * MAX_STEP * leg)
+        | (stride > near * MAX_STRIDE * leg)
+        | (np.abs(across) > near * MAX_LATERAL * leg)
+        | (sign * across < -CROSSOVER_TOLERANCE * leg * near + 1e-9)
+        | (turn > near * MAX_TURN)
+        | (rise > near * MAX_RISE * leg)
+        | ~np.isfinite(step + stride + across + turn + rise)
+    )
+    return np.flatnonzero(flagged) + 1
+
+
+def _check_step(fps: list, k: int, leg: float) -> None:
+    """The reach, stride, sideways, cross-over, turn and height checks of step ``k`` (in that order)."""
+    a, b = fps[k - 1], fps[k]
+    leg_txt = f"for a leg of {leg:.3f} m"
+    step = float(np.linalg.norm(b.world_pos - a.world_pos))
+    if step > MAX_STEP * leg:
+        raise FootprintError(
+            f"footprint {k}: step of {step:.3f} m from footprint {k - 1} exceeds the reach limit "
+            f"{MAX_STEP * leg:.3f} m ({MAX_STEP:g} × leg length) {leg_txt}"
+        )
+    if k >= 2:
+        stride = float(np.linalg.norm(b.world_pos - fps[k - 2].world_pos))
+        if stride > MAX_STRIDE * leg:
             raise FootprintError(
-                f"footprint {k}: step of {step:.3f} m from footprint {k - 1} exceeds the reach limit "
-                f"{MAX_STEP * leg:.3f} m ({MAX_STEP:g} × leg length) {leg_txt}"
+                f"footprint {k}: stride of {stride:.3f} m from footprint {k - 2} (the same foot) exceeds the "
+                f"reach limit {MAX_STRIDE * leg:.3f} m ({MAX_STRIDE:g} × leg length) {leg_txt}"
             )
-        if k >= 2:
-            stride = float(np.linalg.norm(b.world_pos - fps[k - 2].world_pos))
-            if stride > MAX_STRIDE * leg:
-                raise FootprintError(
-                    f"footprint {k}: stride of {stride:.3f} m from footprint {k - 2} (the same foot) exceeds the "
-                    f"reach limit {MAX_STRIDE * leg:.3f} m ({MAX_STRIDE:g} × leg length) {leg_txt}"
-                )
-        across = float((b.position - a.position) @ _left(a.heading))  # + is a's left
-        if abs(across) > MAX_LATERAL * leg:
-            raise FootprintError(
-                f"footprint {k}: sideways step of {abs(across):.3f} m from footprint {k - 1} exceeds the limit "
-                f"{MAX_LATERAL * leg:.3f} m ({MAX_LATERAL:g} × leg length) {leg_txt}"
-            )
-        outward = across if b.side == "left" else -across
-        if outward < -CROSSOVER_TOLERANCE * leg:
-            wrong = "right" if b.side == "left" else "left"
-            raise FootprintError(
-                f"footprint {k}: the {b.side} foot crosses over the {a.side} foot of footprint {k - 1}: it lands "
-                f"{-outward:.3f} m to that foot's {wrong} (across footprint {k - 1}'s heading), beyond the "
-                f"tolerance {CROSSOVER_TOLERANCE * leg:.3f} m ({CROSSOVER_TOLERANCE:g} × leg length)"
-            )
-        turn = _wrap(b.heading - a.heading)
-        if abs(turn) > MAX_TURN + 1e-12:
-            raise FootprintError(
-                f"footprint {k}: turn of {math.degrees(turn):+.1f}° from footprint {k - 1} exceeds the limit "
-                f"{math.degrees(MAX_TURN):.0f}° per step"
-            )
-        rise = b.height - a.height
-        if abs(rise) > MAX_RISE * leg:
-            raise FootprintError(
-                f"footprint {k}: height change of {rise:+.3f} m from footprint {k - 1} exceeds the limit "
-                f"{MAX_RISE * leg:.3f} m per step ({MAX_RISE:g} × leg length) {leg_txt}"
-            )
+    across = float((b.position - a.position) @ _left(a.heading))  # + is a's left
+    if abs(across) > MAX_LATERAL * leg:
+        raise FootprintError(
+            f"footprint {k}: sideways step of {abs(across):.3f} m from footprint {k - 1} exceeds the limit "
+            f"{MAX_LATERAL * leg:.3f} m ({MAX_LATERAL:g} × leg length) {leg_txt}"
+        )
+    outward = across if b.side == "left" else -across
+    if outward < -CROSSOVER_TOLERANCE * leg:
+        wrong = "right" if b.side == "left" else "left"
+        raise FootprintError(
+            f"footprint {k}: the {b.side} foot crosses over the {a.side} foot of footprint {k - 1}: it lands "
+            f"{-outward:.3f} m to that foot's {wrong} (across footprint {k - 1}'s heading), beyond the "
+            f"tolerance {CROSSOVER_TOLERANCE * leg:.3f} m ({CROSSOVER_TOLERANCE:g} × leg length)"
+        )
+    turn = _wrap(b.heading - a.heading)
+    if abs(turn) > MAX_TURN + 1e-12:
+        raise FootprintError(
+            f"footprint {k}: turn of {math.degrees(turn):+.1f}° from footprint {k - 1} exceeds the limit "
+            f"{math.degrees(MAX_TURN):.0f}° per step"
+        )
+    rise = b.height - a.height
+    if abs(rise) > MAX_RISE * leg:
+        raise FootprintError(
+            f"footprint {k}: height change of {rise:+.3f} m from footprint {k - 1} exceeds the limit "
+            f"{MAX_RISE * leg:.3f} m per step ({MAX_RISE:g} × leg length) {leg_txt}"
+        )
 
 
 # ====================================================================== timing
@@ -682,7 +716,7 @@ def plan_footprints(
             else:
                 duration = end - times[k]
         try:
-            out.append(replace(fp, time=times[k], duration=duration))
+            out.append(Footprint(fp.side, fp.position, fp.heading, fp.height, times[k], duration))
         except FootprintError as exc:
             raise FootprintError(f"footprint {k}: {exc}") from None
     if leg_length is not None:
@@ -1050,14 +1084,14 @@ def plan_path(
     n = len(s_all)
     headings = np.interp(s_all, s, theta)
     points = np.column_stack((np.interp(s_all, s, xz[:, 0]), np.interp(s_all, s, xz[:, 1])))
-    footprints = []
-    for k in range(n):
-        side = start_side if k % 2 == 0 else other
-        sign = 1.0 if side == "left" else -1.0
-        width = params.stance_width if (k < 2 or k >= n - 2) else params.step_width
-        heading = float(headings[k])
-        position = points[k] + sign * 0.5 * width * _left(heading)
-        footprints.append(Footprint(side, position, heading + sign * params.toe_out))
+    sign = np.where(np.arange(n) % 2 == 0, 1.0, -1.0) * (1.0 if start_side == "left" else -1.0)
+    width = np.full(n, params.step_width)
+    width[:2] = width[-2:] = params.stance_width
+    positions = points + (sign * 0.5 * width)[:, None] * _left(headings)
+    footprints = [
+        Footprint(start_side if k % 2 == 0 else other, positions[k], float(headings[k] + sign[k] * params.toe_out))
+        for k in range(n)
+    ]
     return plan_footprints(footprints, params, leg_length=leg, start_time=start_time)
 
 
