@@ -567,7 +567,7 @@ def _tune_lift(body: _Body, tracks, poses, t, signals, root_xz, root_y, opts: Wa
     A lift only raises the ankle (``lift · bump(τ)``, the foot's rotation unchanged), so
     each foot is evaluated once and every candidate height is that pose shifted up: the
     knee follows from the hip–ankle distance, the soles from the shifted foot as the
-    passes will pitch it (:func:`_ankle_limited`).
+    passes will pitch it (:func:`_ankle_clamp`).
     A few heights are tried for all swings of a foot at once and interpolated (the
     clearance is piecewise linear and the knee peak monotonic in them).
     """
@@ -628,21 +628,20 @@ def _tune_lift(body: _Body, tracks, poses, t, signals, root_xz, root_y, opts: Wa
     return new, new_poses
 
 
-def _ankle_limited(body: _Body, side: str, hip, pose, ground) -> np.ndarray:
-    """The swing foot's rotations ``(T, 4)``, pitched toe-down where the ankle would bend
-    further than its dorsiflexion limit (less ``_ANKLE_MARGIN``) for these hip positions
-    (``kernels.clamp_feet``): a foot held level under a backward-leaning shank would
-    overbend the ankle. Blended in over the first and last 15 % of each swing; planted
-    feet are left as they are.
+def _ankle_clamp(body: _Body, side: str, pose, ground):
+    """How the legs' pass pitches the swing foot toe-down where the ankle would bend further
+    than its dorsiflexion limit (less ``_ANKLE_MARGIN``) for the pass's hips
+    (``kernels.leg_chain(clamp=...)``, as ``kernels.clamp_feet`` does): a foot held level
+    under a backward-leaning shank would overbend the ankle. Blended in over the first and
+    last 15 % of each swing; planted feet are left as they are. ``(weight, limit, soft)``.
 
-    On level ground only: over stairs the toes must stay up to clear the nosing, and the
-    lift that pitching them down would need bends the knee far past stair norms (measured:
-    a 132° swing knee); there the swing ankle still overbends."""
+    On level ground only (None elsewhere): over stairs the toes must stay up to clear the
+    nosing, and the lift that pitching them down would need bends the knee far past stair
+    norms (measured: a 132° swing knee); there the swing ankle still overbends."""
     if not ground.is_flat:
-        return pose.foot_rot
-    m = body.feet[side]
+        return None
     weight, lo = _ankle_limit(body, side, pose)
-    return kernels.clamp_feet(hip, m.thigh, m.shank, pose.ankle_pos, pose.foot_rot, weight, lo, _ANKLE_SOFT)
+    return weight, lo, _ANKLE_SOFT
 
 
 def _ankle_limit(body: _Body, side: str, pose):
@@ -746,6 +745,7 @@ class _LegModel:
         r = skel.to_world(wr, wp, up, skel.com[up])  # (T, Ju, 3) from the root
         self.moments = kernels.mass_moments(t, r, skel.mass[up], *self.stencils)
         self.M_u = float(skel.mass[up].sum())
+        self._clamps: dict = {}
 
     def run(self, root, poses):
         """One pass: per side the leg's local rotations ``(T, n, 4)`` for a root path and foot
@@ -756,11 +756,12 @@ class _LegModel:
         for side, pose in poses.items():
             m = self.body.feet[side]
             joints, slots, solved, pelvis_rot, pelvis_rel = self.legs[side]
-            foot_rot = _ankle_limited(self.body, side, root + self.hip_offsets[side], pose, self.ground)
+            if self._clamps.get(side, (None,))[0] is not pose:  # (a pose keeps its clamp weights)
+                self._clamps[side] = (pose, _ankle_clamp(self.body, side, pose, self.ground))
             rots[side] = kernels.leg_chain(
                 pelvis_rot, pelvis_rel + root, skel.rest_translation[m.hip], m.thigh, m.shank, pose.ankle_pos,
-                foot_rot, pose.toe_rot, slots, skel.rest_translation[joints], self.upper[0, joints],
-                skel.com[joints], solved, seg, col,
+                pose.foot_rot, pose.toe_rot, slots, skel.rest_translation[joints], self.upper[0, joints],
+                skel.com[joints], solved, seg, col, clamp=self._clamps[side][1],
             )
             col += joints.size
         sums = kernels.zmp_sums(self.t, seg, self.leg_mass, self.g, self.gh, *self.stencils, carried=(root, self.M_u, self.moments))

@@ -510,14 +510,16 @@ def _leg_frames(hx, hy, hz, ax_, ay_, az_, fw, fx, fy, fz, a, b, lo, hi):
 
 
 @_jit
-def _leg_frame(pelvis_rot, pelvis_pos, hip_off, a, b, lo, hi, ankle_pos, foot_rot, f):
-    """Hip, knee and ankle local rotations at frame ``f`` (see :func:`leg_chain`)."""
+def _leg_frame(pelvis_rot, pelvis_pos, hip_off, a, b, lo, hi, ankle_pos, foot_rot, weight, lo_x, scale, f):
+    """Hip, knee and ankle local rotations at frame ``f`` (see :func:`leg_chain`), the foot
+    first pitched as :func:`clamp_feet` pitches it (by ``weight[f]``)."""
     qw, qx, qy, qz = pelvis_rot[f, 0], pelvis_rot[f, 1], pelvis_rot[f, 2], pelvis_rot[f, 3]
     ox, oy, oz = _rotate(qw, qx, qy, qz, hip_off[0], hip_off[1], hip_off[2])
-    fw, fx, fy, fz = foot_rot[f, 0], foot_rot[f, 1], foot_rot[f, 2], foot_rot[f, 3]
+    hx, hy, hz = pelvis_pos[f, 0] + ox, pelvis_pos[f, 1] + oy, pelvis_pos[f, 2] + oz
+    fw, fx, fy, fz = _clamp_foot(hx, hy, hz, ankle_pos[f, 0], ankle_pos[f, 1], ankle_pos[f, 2], foot_rot[f, 0],
+                                 foot_rot[f, 1], foot_rot[f, 2], foot_rot[f, 3], weight[f], lo_x, scale, a, b, lo, hi)
     (tw, tx, ty, tz), (sw, sx, sy, sz) = _leg_frames(
-        pelvis_pos[f, 0] + ox, pelvis_pos[f, 1] + oy, pelvis_pos[f, 2] + oz,
-        ankle_pos[f, 0], ankle_pos[f, 1], ankle_pos[f, 2], fw, fx, fy, fz, a, b, lo, hi,
+        hx, hy, hz, ankle_pos[f, 0], ankle_pos[f, 1], ankle_pos[f, 2], fw, fx, fy, fz, a, b, lo, hi,
     )
     return (
         _qmul(qw, -qx, -qy, -qz, tw, tx, ty, tz),
@@ -652,7 +654,7 @@ def _put(out, f, k, q):
 
 
 @_par
-def _leg_chain(pelvis_rot, pelvis_pos, hip_off, a, b, max_reach, ankle_pos, foot_rot, toe_rot,
+def _leg_chain(pelvis_rot, pelvis_pos, hip_off, a, b, max_reach, ankle_pos, foot_rot, toe_rot, weight, lo_x, scale,
                slots, offsets, rest_rot, com, solved, rots, seg, col):
     T, n = rots.shape[0], rots.shape[1]
     lo = abs(a - b) + 1e-6
@@ -663,7 +665,7 @@ def _leg_chain(pelvis_rot, pelvis_pos, hip_off, a, b, max_reach, ankle_pos, foot
         wr = np.empty((n, 4))
         wp = np.empty((n, 3))
         for f in range(first, last):
-            h, k, an = _leg_frame(pelvis_rot, pelvis_pos, hip_off, a, b, lo, hi, ankle_pos, foot_rot, f)
+            h, k, an = _leg_frame(pelvis_rot, pelvis_pos, hip_off, a, b, lo, hi, ankle_pos, foot_rot, weight, lo_x, scale, f)
             for j in range(n):
                 for c in range(4):
                     rots[f, j, c] = rest_rot[j, c]
@@ -679,7 +681,7 @@ def _leg_chain(pelvis_rot, pelvis_pos, hip_off, a, b, max_reach, ankle_pos, foot
 
 
 def leg_chain(pelvis_rot, pelvis_pos, hip_offset, thigh: float, shank: float, ankle_pos, foot_rot, toe_rot,
-              slots, offsets, rest_rot, com, solved, seg, col: int, *, max_reach: float = 0.9995) -> np.ndarray:
+              slots, offsets, rest_rot, com, solved, seg, col: int, *, max_reach: float = 0.9995, clamp=None) -> np.ndarray:
     """One leg of a walk pass: the local rotations of hip, knee and ankle that put the ankle
     joint on ``ankle_pos (T, 3)`` with the foot at world rotation ``foot_rot (T, 4)``,
     ``toe_rot (T, 4)`` for the toes, then the leg's forward kinematics from the pelvis and
@@ -693,6 +695,9 @@ def leg_chain(pelvis_rot, pelvis_pos, hip_offset, thigh: float, shank: float, an
     rest ``offsets (n, 3)``, ``rest_rot (n, 4)`` for the joints not solved, segment centres
     ``com (n, 3)``); ``solved`` gives the slots of hip, knee, ankle and toe joint.
 
+    With ``clamp = (weight (T,), lo_x, scale)`` the foot is first pitched where the ankle
+    would bend past ``lo_x``, exactly as :func:`clamp_feet` pitches it for these hips.
+
     Returns the leg's local rotations ``(T, n, 4)``; the segment centres go into
     ``seg[:, col:col + n]`` (a ``(T, K, 3)`` C-contiguous array).
     """
@@ -702,8 +707,9 @@ def leg_chain(pelvis_rot, pelvis_pos, hip_offset, thigh: float, shank: float, an
     if np.any(slots >= np.arange(n)) or seg.shape[0] != T or not (0 <= col and col + n <= seg.shape[1]) or not seg.flags.c_contiguous:
         raise ValueError("leg_chain: parents must come first, and seg must be a C-contiguous (T, K >= col + n, 3) array")
     rots = np.empty((T, n, 4))
+    weight, lo_x, scale = (np.zeros(T), 0.0, 1.0) if clamp is None else (_c(clamp[0]), float(clamp[1]), float(clamp[2]))
     _leg_chain(_c(pelvis_rot), _c(pelvis_pos), _c(hip_offset), float(thigh), float(shank), float(max_reach),
-               _c(ankle_pos), _c(foot_rot), _c(toe_rot), slots, _c(offsets), _c(rest_rot), _c(com),
+               _c(ankle_pos), _c(foot_rot), _c(toe_rot), weight, lo_x, scale, slots, _c(offsets), _c(rest_rot), _c(com),
                np.ascontiguousarray(solved, dtype=np.int64), rots, seg, int(col))
     return rots
 

@@ -169,6 +169,30 @@ def test_leg_chain_is_the_two_bone_chain_then_subtree_fk_and_segment_centres():
     assert np.isnan(seg[:, 0]).all() and np.isnan(seg[:, -1]).all()  # only its own columns written
 
 
+
+def test_leg_chain_with_a_clamp_is_clamp_feet_then_the_chain():
+    rng = np.random.default_rng(22)
+    T = 200
+    pelvis_rot = quat.normalize(rng.normal(size=(T, 4)) * [8, 1, 1, 1])
+    pelvis_pos = rng.normal(size=(T, 3)) * 0.05 + [0, 0.95, 0]
+    hip_off = np.array([-0.09, -0.06, 0.01])
+    hip = pelvis_pos + quat.rotate(pelvis_rot, hip_off)
+    heading = rng.uniform(-0.5, 0.5, T)
+    foot = quat.mul(quat.from_axis_angle([0.0, 1.0, 0.0], heading), quat.from_axis_angle([1.0, 0.0, 0.0], rng.uniform(-1.0, 0.6, T)))
+    ankle = hip + quat.rotate(quat.from_axis_angle([0.0, 1.0, 0.0], heading), rng.normal(size=(T, 3)) * [0.03, 0.05, 0.25]) - [0, 0.72, 0]
+    weight = np.where(np.arange(T) % 3 == 0, 0.0, rng.uniform(0.2, 1.0, T))
+    lo, soft = np.radians(-30.0), np.radians(2.0)
+    slots, offsets = np.array([-1, 0, 1, 2]), np.vstack((hip_off, [0, -0.43, 0], [0, -0.42, 0], [0, -0.03, 0.1]))
+    args = (np.tile([1.0, 0, 0, 0], (4, 1)), np.zeros((4, 3)), [0, 1, 2, 3])
+    seg_a, seg_b = np.empty((T, 4, 3)), np.empty((T, 4, 3))
+    clamped = kernels.leg_chain(pelvis_rot, pelvis_pos, hip_off, 0.43, 0.42, ankle, foot, foot, slots, offsets, *args,
+                                seg_a, 0, clamp=(weight, lo, soft))
+    pitched = kernels.clamp_feet(hip, 0.43, 0.42, ankle, foot, weight, lo, soft)
+    assert np.max(quat.angle_between(pitched, foot)) > 0.05  # some feet are pitched
+    want = kernels.leg_chain(pelvis_rot, pelvis_pos, hip_off, 0.43, 0.42, ankle, pitched, foot, slots, offsets, *args, seg_b, 0)
+    assert np.max(quat.angle_between(clamped, want)) < 1e-9
+    np.testing.assert_allclose(seg_a, seg_b, atol=1e-12)
+
 def test_parabolic_opening_by_its_definition():
     """Below the signal; the signal itself where it bends less than the parabola; idempotent;
     equal to the erosion-then-dilation written out with numpy."""
