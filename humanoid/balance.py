@@ -419,12 +419,13 @@ class Ground:
         return not self.patches
 
     def height(self, xz) -> np.ndarray:
-        """Ground height under points ``(..., 2)`` ``(x, z)`` or ``(..., 3)`` positions, shape ``(...)``."""
+        """Ground height under points ``(..., 2)`` ``(x, z)`` or ``(..., 3)`` positions, shape
+        ``(...)`` (on flat ground a read-only view of the one height)."""
         if not self.patches:  # flat: only the points' shape and finiteness matter (no copy of them)
             a = np.asarray(xz, dtype=np.float64)
             if a.ndim == 0 or a.shape[-1] not in (2, 3) or not _finite(a[..., 0], a[..., -1]):
                 _xz(a, "xz")  # raises, naming the shape or the non-finite values
-            return np.full(a.shape[:-1], self.default)
+            return np.broadcast_to(np.float64(self.default), a.shape[:-1])
         pts = _xz(xz, "xz")
         shape = pts.shape[:-1]
         best = np.full(shape, -np.inf)
@@ -1053,20 +1054,25 @@ def contact_checks(
                 detail += f"; over {tol * 1e3:g} mm in {bad_frames.size} frames ({_frame_list(bad_frames)})"
             checks.append(_check(f"contact.{label}.{foot}", worst * 1e3, tol * 1e3, "mm", detail=detail))
 
-    # (c) nothing below the ground: every joint and every site
-    all_sites = skeleton.sites
-    pts = world_pos if not all_sites else np.concatenate((world_pos, posed.sites(all_sites)), axis=1)
-    names = list(skeleton.names) + [s.name for s in all_sites]
-    hh = pts[..., 1] - ground.height(pts)
-    f, k = np.unravel_index(int(np.argmin(hh)), hh.shape)
-    depth = max(0.0, -float(hh[f, k]))
+    # (c) nothing below the ground: every joint and every site (the lowest of each set)
+    names = list(skeleton.names) + [s.name for s in skeleton.sites]
+    lowest = None
+    for first, pts in ((0, world_pos), (skeleton.num_joints, posed.sites(skeleton.sites) if skeleton.sites else None)):
+        if pts is None:
+            continue
+        h_ = pts[..., 1] - ground.height(pts)
+        f_, k_ = np.unravel_index(int(np.argmin(h_)), h_.shape)
+        if lowest is None or h_[f_, k_] < lowest[0]:
+            lowest = (float(h_[f_, k_]), f_, first + k_)
+    low, f, k = lowest
+    depth = max(0.0, -low)
     checks.append(
         _check(
             "ground.penetration",
             depth * 1e3,
             PENETRATION_TOL * 1e3,
             "mm",
-            detail=f"lowest point: {names[k]} at frame {f}, {_r(hh[f, k] * 1e3):.2f} mm above the ground",
+            detail=f"lowest point: {names[k]} at frame {f}, {_r(low * 1e3):.2f} mm above the ground",
         )
     )
 
