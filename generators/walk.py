@@ -699,8 +699,7 @@ def _upper_body(body: _Body, signals, frames) -> np.ndarray:
         local[:, body.shoulder[side]] = quat.mul(_axis_rot(0, -flex), _axis_rot(2, np.full(T, abd)))
         elbow = opts.elbow_flexion + opts.elbow_swing * flex / max(opts.arm_swing, 1e-9)
         local[:, body.elbow[side]] = _axis_rot(0, -np.maximum(elbow, 0.0))
-        for j in body.fingers[side]:
-            local[:, j] = _axis_rot(2, np.full(T, -sign * opts.finger_curl))
+        local[:, body.fingers[side]] = _axis_rot(2, -sign * opts.finger_curl)  # one curl for every finger joint
     # head: level and facing the direction of travel, whatever the trunk does
     neck_rot, _ = skel.fk_joint(local, np.zeros((T, 3)), skel.parents[body.head])
     local[:, body.head] = quat.mul(quat.conj(neck_rot), _ry(heading))
