@@ -270,7 +270,7 @@ def generate_walk(plan, skeleton: Skeleton, options: WalkOptions | None = None) 
     kt = t[key_idx]
     upper_keys = _upper_body(body, signals, key_idx)
     upper = interp.squad(kt, upper_keys, t, clamp=True)  # (the many joints at rest are held, not interpolated)
-    legs = _LegModel(body, upper, t, g, support_height, _hip_offsets(body, signals)[2], terrain)
+    legs = _LegModel(body, upper, t, g, support_height, terrain)
 
     def build(root_xz, tracks, poses, tune=False):
         root_y = _root_height(body, poses, signals, root_xz, fps)
@@ -722,12 +722,11 @@ class _LegModel:
     (``kernels.zmp_sums(carried=...)``); each pass then costs the legs and a few products.
     """
 
-    def __init__(self, body: _Body, upper: np.ndarray, t, g: float, ground_height, hip_offsets, ground):
+    def __init__(self, body: _Body, upper: np.ndarray, t, g: float, ground_height, ground):
         from humanoid.balance import _end_stencils
 
         skel = body.skel
         self.body, self.upper, self.t, self.g = body, upper, t, float(g)
-        self.hip_offsets = hip_offsets  # side -> (T, 3) from the root
         self.ground = ground
         self.gh = np.broadcast_to(np.asarray(ground_height, dtype=np.float64), t.shape)
         self.stencils = _end_stencils(t)

@@ -31,8 +31,8 @@ __all__ = [
     "mass_moments",
     "parabolic_opening",
     "points",
-    "swing_measures",
     "polygon_distances",
+    "swing_measures",
     "unit_quaternions",
     "zmp_sums",
 ]

@@ -446,11 +446,10 @@ class Skeleton:
         if self.mass.sum() <= 0:
             raise SkeletonError(f"skeleton {self.name!r} has no segment masses; cannot compute a centre of mass")
         seg = np.asarray(segment_coms, dtype=np.float64)
-        if seg.ndim >= 2 and seg.shape[-2:] == (self.num_joints, 3):
-            lead = seg.shape[:-2]
-            out = kernels.mass_centre(seg.reshape(-1, self.num_joints, 3), self.mass)
-            return out.reshape(lead + (3,))
-        return np.einsum("...jk,j->...k", seg, self.mass) / self.mass.sum()
+        J = self.num_joints
+        if seg.ndim < 2 or seg.shape[-2:] != (J, 3):
+            raise ValueError(f"segment centres must have shape (..., {J}, 3), got {seg.shape}")
+        return kernels.mass_centre(seg.reshape(-1, J, 3), self.mass).reshape(seg.shape[:-2] + (3,))
 
     def limit_excess(self, local_rot) -> np.ndarray:
         """By how much each joint exceeds its limits, ``(..., J, 3)`` radians (0 where within).
