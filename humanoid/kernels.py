@@ -45,7 +45,7 @@ _inline = nb.njit(cache=True, nogil=True, fastmath=False, boundscheck=False, err
 # the heavy per-frame loops run their frames on all cores (frames are independent; loops
 # that need scratch arrays take them in chunks of frames, one scratch per chunk). Each
 # parallel kernel adds about a second to the first compilation, so the light ones stay
-# serial (``prange`` there is a plain range)
+# serial
 _par = nb.njit(cache=True, nogil=True, fastmath=False, boundscheck=False, error_model="numpy", parallel=True)
 _CHUNK = 128
 
@@ -108,7 +108,7 @@ def _fk(lr, root, slots, offsets, wr, wp):
 
 @_jit
 def _fk_sub(lr, joints, slots, offsets, base_rot, base_pos, wr, wp):
-    for f in nb.prange(lr.shape[0]):
+    for f in range(lr.shape[0]):
         _chain_frame(lr, f, joints, slots, offsets, base_rot, base_pos, wr[f], wp[f])
 
 
@@ -169,78 +169,76 @@ def points(world_rot: np.ndarray, world_pos: np.ndarray, joints: np.ndarray, off
 @_jit
 def _hulls(pts, active, tol, order, count):
     T, K = pts.shape[0], pts.shape[1]
-    for ch in nb.prange((T + _CHUNK - 1) // _CHUNK):
-        first, last = _chunk(ch, T)
-        act = np.empty(K, dtype=np.bool_)
-        nxt = np.empty(K, dtype=np.int64)
-        vert = np.empty(K, dtype=np.bool_)
-        for t in range(first, last):
-            # near-duplicates of an earlier active point drop out
-            for k in range(K):
-                act[k] = active[t, k]
-                if act[k]:
-                    for i in range(k):
-                        if active[t, i]:
-                            dx = pts[t, k, 0] - pts[t, i, 0]
-                            dz = pts[t, k, 1] - pts[t, i, 1]
-                            if np.sqrt(dx * dx + dz * dz) <= tol:
-                                act[k] = False
-                                break
-            n_act = 0
-            for k in range(K):
-                if act[k]:
-                    n_act += 1
-            # edge i → j is a hull edge when every other active point lies left of it, or on it
-            for i in range(K):
-                nxt[i] = 0
-                vert[i] = False
-                if not act[i]:
+    act = np.empty(K, dtype=np.bool_)
+    nxt = np.empty(K, dtype=np.int64)
+    vert = np.empty(K, dtype=np.bool_)
+    for t in range(T):
+        # near-duplicates of an earlier active point drop out
+        for k in range(K):
+            act[k] = active[t, k]
+            if act[k]:
+                for i in range(k):
+                    if active[t, i]:
+                        dx = pts[t, k, 0] - pts[t, i, 0]
+                        dz = pts[t, k, 1] - pts[t, i, 1]
+                        if np.sqrt(dx * dx + dz * dz) <= tol:
+                            act[k] = False
+                            break
+        n_act = 0
+        for k in range(K):
+            if act[k]:
+                n_act += 1
+        # edge i → j is a hull edge when every other active point lies left of it, or on it
+        for i in range(K):
+            nxt[i] = 0
+            vert[i] = False
+            if not act[i]:
+                continue
+            for j in range(K):
+                if j == i or not act[j]:
                     continue
-                for j in range(K):
-                    if j == i or not act[j]:
+                ex = pts[t, j, 0] - pts[t, i, 0]
+                ez = pts[t, j, 1] - pts[t, i, 1]
+                elen = np.sqrt(ex * ex + ez * ez)
+                e2 = elen * elen if elen > 0 else 1.0
+                tol_e = tol * elen
+                ok = True
+                for k in range(K):
+                    if k == i or k == j or not act[k]:
                         continue
-                    ex = pts[t, j, 0] - pts[t, i, 0]
-                    ez = pts[t, j, 1] - pts[t, i, 1]
-                    elen = np.sqrt(ex * ex + ez * ez)
-                    e2 = elen * elen if elen > 0 else 1.0
-                    tol_e = tol * elen
-                    ok = True
-                    for k in range(K):
-                        if k == i or k == j or not act[k]:
-                            continue
-                        kx = pts[t, k, 0] - pts[t, i, 0]
-                        kz = pts[t, k, 1] - pts[t, i, 1]
-                        cr = ex * kz - ez * kx
-                        if cr > tol_e:
-                            continue
-                        proj = (ex * kx + ez * kz) / e2
-                        if abs(cr) <= tol_e and proj >= -1e-12 and proj <= 1.0 + 1e-12:
-                            continue
-                        ok = False
-                        break
-                    if ok:
-                        nxt[i] = j
-                        vert[i] = True
-                        break
-                if n_act == 1:
+                    kx = pts[t, k, 0] - pts[t, i, 0]
+                    kz = pts[t, k, 1] - pts[t, i, 1]
+                    cr = ex * kz - ez * kx
+                    if cr > tol_e:
+                        continue
+                    proj = (ex * kx + ez * kz) / e2
+                    if abs(cr) <= tol_e and proj >= -1e-12 and proj <= 1.0 + 1e-12:
+                        continue
+                    ok = False
+                    break
+                if ok:
+                    nxt[i] = j
                     vert[i] = True
-            c = 0
-            start = -1
-            for k in range(K):
-                if vert[k]:
-                    c += 1
-                    if start < 0 or pts[t, k, 0] < pts[t, start, 0] or (
-                        pts[t, k, 0] == pts[t, start, 0] and pts[t, k, 1] < pts[t, start, 1]
-                    ):
-                        start = k
-            count[t] = c
-            cur = max(start, 0)
-            for s in range(K):
-                if s < c:
-                    order[t, s] = cur
-                    cur = nxt[cur]
-                else:
-                    order[t, s] = -1
+                    break
+            if n_act == 1:
+                vert[i] = True
+        c = 0
+        start = -1
+        for k in range(K):
+            if vert[k]:
+                c += 1
+                if start < 0 or pts[t, k, 0] < pts[t, start, 0] or (
+                    pts[t, k, 0] == pts[t, start, 0] and pts[t, k, 1] < pts[t, start, 1]
+                ):
+                    start = k
+        count[t] = c
+        cur = max(start, 0)
+        for s in range(K):
+            if s < c:
+                order[t, s] = cur
+                cur = nxt[cur]
+            else:
+                order[t, s] = -1
 
 
 def hulls(pts: np.ndarray, active: np.ndarray, tol: float):
@@ -262,7 +260,7 @@ def hulls(pts: np.ndarray, active: np.ndarray, tol: float):
 @_jit
 def _poly_dist(p, verts, count, out):
     T = p.shape[0]
-    for f in nb.prange(T):
+    for f in range(T):
         n = count[f]
         if n == 0:
             out[f] = np.nan
@@ -345,23 +343,21 @@ def _zmp_sums(t, seg, m, g, gh, w0, w1, out):
 @_jit
 def _carried_sums(t, root, M, mom, g, gh, w0, w1, out):
     T = root.shape[0]
+    acc = np.empty((1, 3))
     r3 = root.reshape((T, 1, 3))
-    for c in nb.prange((T + _CHUNK - 1) // _CHUNK):
-        lo, hi = _chunk(c, T)
-        acc = np.empty((1, 3))
-        for f in range(lo, hi):
-            _accel_row(t, r3, f, w0, w1, acc)
-            ax, ay, az = acc[0, 0], acc[0, 1], acc[0, 2]
-            X, Y, Z = root[f, 0], root[f, 1], root[f, 2]
-            sx, sy, sz, qx, qy, qz, px, pz, rx, rz = mom[f, 0], mom[f, 1], mom[f, 2], mom[f, 3], mom[f, 4], mom[f, 5], mom[f, 6], mom[f, 7], mom[f, 8], mom[f, 9]
-            lift = g + ay
-            h = Y - gh[f]
-            out[f, 0] += lift * (M * X + sx) + X * qy + px - h * (M * ax + qx) - sy * ax - rx
-            out[f, 1] += lift * (M * Z + sz) + Z * qy + pz - h * (M * az + qz) - sy * az - rz
-            out[f, 2] += M * lift + qy
-            out[f, 3] += M * X + sx
-            out[f, 4] += M * Y + sy
-            out[f, 5] += M * Z + sz
+    for f in range(T):
+        _accel_row(t, r3, f, w0, w1, acc)
+        ax, ay, az = acc[0, 0], acc[0, 1], acc[0, 2]
+        X, Y, Z = root[f, 0], root[f, 1], root[f, 2]
+        sx, sy, sz, qx, qy, qz, px, pz, rx, rz = mom[f, 0], mom[f, 1], mom[f, 2], mom[f, 3], mom[f, 4], mom[f, 5], mom[f, 6], mom[f, 7], mom[f, 8], mom[f, 9]
+        lift = g + ay
+        h = Y - gh[f]
+        out[f, 0] += lift * (M * X + sx) + X * qy + px - h * (M * ax + qx) - sy * ax - rx
+        out[f, 1] += lift * (M * Z + sz) + Z * qy + pz - h * (M * az + qz) - sy * az - rz
+        out[f, 2] += M * lift + qy
+        out[f, 3] += M * X + sx
+        out[f, 4] += M * Y + sy
+        out[f, 5] += M * Z + sz
 
 
 def zmp_sums(t, seg, m, g: float, ground_height, w_first, w_last, *, carried=None) -> np.ndarray:
@@ -388,28 +384,26 @@ def zmp_sums(t, seg, m, g: float, ground_height, w_first, w_last, *, carried=Non
 @_jit
 def _moments(t, seg, m, w0, w1, out):
     T, J = seg.shape[0], seg.shape[1]
-    for c in nb.prange((T + _CHUNK - 1) // _CHUNK):
-        lo, hi = _chunk(c, T)
-        acc = np.empty((J, 3))
-        for f in range(lo, hi):
-            _accel_row(t, seg, f, w0, w1, acc)
-            sx = sy = sz = qx = qy = qz = px = pz = rx = rz = 0.0
-            for j in range(J):
-                ax, ay, az = acc[j, 0], acc[j, 1], acc[j, 2]
-                x, y, z = seg[f, j, 0], seg[f, j, 1], seg[f, j, 2]
-                mj = m[j]
-                sx += mj * x
-                sy += mj * y
-                sz += mj * z
-                qx += mj * ax
-                qy += mj * ay
-                qz += mj * az
-                px += mj * ay * x
-                pz += mj * ay * z
-                rx += mj * y * ax
-                rz += mj * y * az
-            out[f, 0], out[f, 1], out[f, 2], out[f, 3], out[f, 4] = sx, sy, sz, qx, qy
-            out[f, 5], out[f, 6], out[f, 7], out[f, 8], out[f, 9] = qz, px, pz, rx, rz
+    acc = np.empty((J, 3))
+    for f in range(T):
+        _accel_row(t, seg, f, w0, w1, acc)
+        sx = sy = sz = qx = qy = qz = px = pz = rx = rz = 0.0
+        for j in range(J):
+            ax, ay, az = acc[j, 0], acc[j, 1], acc[j, 2]
+            x, y, z = seg[f, j, 0], seg[f, j, 1], seg[f, j, 2]
+            mj = m[j]
+            sx += mj * x
+            sy += mj * y
+            sz += mj * z
+            qx += mj * ax
+            qy += mj * ay
+            qz += mj * az
+            px += mj * ay * x
+            pz += mj * ay * z
+            rx += mj * y * ax
+            rz += mj * y * az
+        out[f, 0], out[f, 1], out[f, 2], out[f, 3], out[f, 4] = sx, sy, sz, qx, qy
+        out[f, 5], out[f, 6], out[f, 7], out[f, 8], out[f, 9] = qz, px, pz, rx, rz
 
 
 @_jit
@@ -829,7 +823,7 @@ def geodesics(table, seg, u, squad: bool, out, cols=None, *, tiny: float = 1e-30
 @_jit
 def _parabolic(y, c, half, sign, out):
     n = y.size
-    for i in nb.prange(n):
+    for i in range(n):
         best = y[i]
         for k in range(1, half + 1):
             q = c * k * k
