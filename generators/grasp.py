@@ -1315,23 +1315,21 @@ def _frames(body: _Body, st: _Start, side: str, model: hd.HandModel, arm: _Arm, 
     n_hold = max(int(round(timing.hold * fps)), 1)
     n_rel = max(int(round(timing.release * fps)), 1)
     last = loc_r[-1]
-    u_close = minimum_jerk(np.arange(1, n_close + 1) / n_close)
-    if closing is not None:
-        path = closing.along(cand.preshape, cand.closed, u_close)
-    else:
-        path = [a[None] + u_close[:, None, None] * (b - a)[None] for a, b in zip(cand.preshape, final_hand)]
-    loc_c = np.broadcast_to(last, (n_close, J, 4)).copy()
-    for d, rv in zip(model.digits, path):
-        loc_c[:, list(d.joints)] = _from_rotvec_rel(skel, list(d.joints), rv)
+
+    def hand_at(u):
+        """The final pose with the fingers at closure ``u`` (n,): 0 the preshape, 1 closed."""
+        if closing is not None:
+            path = closing.along(cand.preshape, cand.closed, u)
+        else:
+            path = [a[None] + u[:, None, None] * (b - a)[None] for a, b in zip(cand.preshape, final_hand)]
+        loc = np.broadcast_to(last, (u.size, J, 4)).copy()
+        for d, rv in zip(model.digits, path):
+            loc[:, list(d.joints)] = _from_rotvec_rel(skel, list(d.joints), rv)
+        return loc
+
+    loc_c = hand_at(minimum_jerk(np.arange(1, n_close + 1) / n_close))
     loc_h = np.broadcast_to(loc_c[-1], (n_hold, J, 4)).copy()
-    u_rel = 1.0 - minimum_jerk(np.arange(1, n_rel + 1) / n_rel)
-    if closing is not None:
-        path = closing.along(cand.preshape, cand.closed, u_rel)
-    else:
-        path = [a[None] + u_rel[:, None, None] * (b - a)[None] for a, b in zip(cand.preshape, final_hand)]
-    loc_o = np.broadcast_to(last, (n_rel, J, 4)).copy()
-    for d, rv in zip(model.digits, path):
-        loc_o[:, list(d.joints)] = _from_rotvec_rel(skel, list(d.joints), rv)
+    loc_o = hand_at(1.0 - minimum_jerk(np.arange(1, n_rel + 1) / n_rel))
     n_back = max(int(round(back_T * fps)), 2)
     taus_b = 1.0 - np.arange(1, n_back + 1) / n_back
     if abs(back_T - reach_T) < 1e-9:
