@@ -251,8 +251,8 @@ def log(q) -> np.ndarray:
     big = np.max(np.abs(v), axis=-1, keepdims=True)
     s = big * np.linalg.norm(v / np.where(big > 0, big, 1.0), axis=-1, keepdims=True)
     pos = s > 0
-    scale = np.arctan2(s, w) / np.where(pos, s, 1.0)
-    out = np.where(pos, scale * v, 0.0)
+    # the angle times the unit axis: the angle over a subnormal |v| (near q = −1) would overflow
+    out = np.where(pos, np.arctan2(s, w) * (v / np.where(pos, s, 1.0)), 0.0)
     # q = -1 exactly: any axis is a valid logarithm; take +X.
     minus_one = (~pos[..., 0]) & (w[..., 0] < 0)
     if np.any(minus_one):
