@@ -480,6 +480,15 @@ def _by_joints(fn, c: np.ndarray, rows: int) -> np.ndarray:
 
 
 def _squad_table(key_times: np.ndarray, c: np.ndarray, rule: str = "catmull-rom") -> np.ndarray:
+    """Per-segment table (18, K-1, J) of the two geodesics q_i → q_{i+1} and s_out_i → s_in_{i+1}:
+    compiled for the public tangent rule (:func:`humanoid.kernels.squad_table`, one pass per
+    joint; tested equal to :func:`_squad_table_np`), in numpy for the others."""
+    if rule == "catmull-rom":
+        return kernels.squad_table(key_times, c, _INNER_LIMIT)
+    return _squad_table_np(key_times, c, rule)
+
+
+def _squad_table_np(key_times: np.ndarray, c: np.ndarray, rule: str = "catmull-rom") -> np.ndarray:
     """Per-segment table (18, K-1, J) of the two geodesics q_i → q_{i+1} and s_out_i → s_in_{i+1}.
 
     The second is ``s_out_i exp(uM)`` with ``M`` the principal logarithm of

@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 from scipy.interpolate import CubicHermiteSpline
 from scipy.spatial.transform import Rotation, Slerp
 
-from humanoid import interp, quat
+from humanoid import interp, kernels, quat
 
 # ---------------------------------------------------------------------------
 # helpers (independent of interp)
@@ -626,6 +626,25 @@ def test_degenerate_keys_finite_unit_continuous(seed, pattern, n_keys):
         elif pattern == "near":  # no blow-up: at most the overshoot a cubic allows, ~ interval ratio × spread
             ratio = np.max(np.diff(kt)) / np.min(np.diff(kt))
             assert max_angle(out, keys[:1]) < 2e-9 * (1 + 2 * ratio)
+
+
+@settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 2**32 - 1), pattern=st.sampled_from(PATTERNS + ["wide"]), n_keys=st.integers(2, 9))
+def test_compiled_squad_table_equals_the_numpy_one(seed, pattern, n_keys):
+    # the sampler's per-segment table comes from one compiled pass per joint; the numpy
+    # formulas (kept for the other tangent rules) are its definition, limiter and the
+    # half-turn fallback axis included
+    rng = np.random.default_rng(seed)
+    if pattern == "wide":  # big steps on ragged times: the tangent limiter acts
+        keys = quat.from_rotvec(rng.normal(size=(n_keys, 3, 3)) * 1.5)
+    else:
+        keys = np.stack([degenerate_keys(rng, pattern, n_keys) for _ in range(3)], 1)
+    kt = ragged_times(rng, n_keys, 0.05, 3.0)
+    c = interp._normalised(keys, (3,), "keys")
+    got = kernels.squad_table(kt, c, interp._INNER_LIMIT)
+    want = interp._squad_table_np(kt, c)
+    assert got.shape == want.shape == (18, n_keys - 1, 3)
+    assert np.allclose(got, want, rtol=0.0, atol=1e-12), float(np.max(np.abs(got - want)))
 
 
 @settings(max_examples=80, deadline=None)
