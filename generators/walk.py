@@ -538,8 +538,6 @@ def _root_height(body: _Body, poses, signals, root_xz, fps):
         # straightens would whip the knee (near straight, 1 mm of reach is ~5° of knee)
         env = np.minimum(env, y_max)
     env = env - 0.002
-    from scipy.ndimage import maximum_filter1d
-
     # a smooth curve under the envelope: the highest one made of downward parabolas of the
     # pelvis's largest vertical deceleration (a morphological opening: it rides the envelope
     # wherever that bends less, as over each stance leg, and rounds off its narrow peaks),
@@ -549,13 +547,7 @@ def _root_height(body: _Body, poses, signals, root_xz, fps):
     c, c_up = 0.5 * _PELVIS_ACC / (fps * fps), 0.5 * _PELVIS_RISE / (fps * fps)
     half = int(min(np.ceil(np.sqrt(max(float(np.ptp(env)), 1e-6) / min(c, c_up))), 2 * fps))
     w = max(int(_PELVIS_BLUR * fps), 3)
-    y = _gaussian(kernels.parabolic_opening(env, c, half, c_up), w / 3.0)
-    for _ in range(10):
-        over = np.maximum(y - env, 0.0)
-        if over.max() < 1e-5:
-            break
-        y = y - 1.5 * _gaussian(maximum_filter1d(over, w, mode="nearest"), w / 3.0)
-    return np.minimum(y, env)
+    return kernels.pelvis_curve(env, c, c_up, half, w / 3.0, w, gain=1.5, tol=1e-5, rounds=10)
 
 
 # ---------------------------------------------------------------------- swing tuning

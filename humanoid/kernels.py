@@ -29,7 +29,9 @@ __all__ = [
     "leg_chain",
     "mass_centre",
     "mass_moments",
+    "gaussian_weights",
     "parabolic_opening",
+    "pelvis_curve",
     "points",
     "squad_table",
     "polygon_distances",
@@ -953,6 +955,120 @@ def _parabolic(y, c, half, sign, out):
         out[i] = best
 
 
+@_jit
+def _parabolas(y, c, sign, out, v, z):
+    """``out[i] = min_j y[j] + c (i − j)²`` (``sign`` +1) or ``max_j y[j] − c (i − j)²`` (−1)
+    over all samples: the lower envelope of the parabolas, in one sweep (Felzenszwalb and
+    Huttenlocher 2012)."""
+    n = y.size
+    k = 0
+    v[0] = 0
+    z[0], z[1] = -np.inf, np.inf
+    for q in range(1, n):
+        while True:
+            p = v[k]
+            x = sign * (y[q] - y[p]) / (2.0 * c * (q - p)) + 0.5 * (q + p)  # where q's parabola passes p's
+            if x <= z[k]:
+                k -= 1
+            else:
+                break
+        k += 1
+        v[k] = q
+        z[k], z[k + 1] = x, np.inf
+    k = 0
+    for q in range(n):
+        while z[k + 1] < q:
+            k += 1
+        d = q - v[k]
+        out[q] = y[v[k]] + sign * c * d * d
+
+
+@_inline
+def _opening(y, c, c_up, half, out):
+    n = y.size
+    e = np.empty(n)
+    v = np.empty(n, dtype=np.int64)
+    z = np.empty(n + 1)
+    span = np.max(y) - np.min(y)
+    # beyond |k| > sqrt(span / c) no sample beats the centre one (nor do the held ends):
+    # the window then does not bind and the envelope's sweep gives the same values
+    if c_up * half * half >= span:
+        _parabolas(y, c_up, 1.0, e, v, z)
+    else:
+        _parabolic(y, c_up, half, 1.0, e)
+    if c * half * half >= np.max(e) - np.min(e):
+        _parabolas(e, c, -1.0, out, v, z)
+    else:
+        _parabolic(e, c, half, -1.0, out)
+
+
+@_jit
+def _opening_k(y, c, c_up, half, out):
+    _opening(y, c, c_up, half, out)
+
+
+@_inline
+def _blur(y, w, out):
+    """Correlation with symmetric weights ``w (2r + 1,)``, ends held (scipy's ``nearest``)."""
+    n, r = y.size, w.size // 2
+    for i in range(n):
+        acc = w[r] * y[i]
+        for k in range(1, r + 1):
+            acc += w[r + k] * (y[max(i - k, 0)] + y[min(i + k, n - 1)])
+        out[i] = acc
+
+
+@_jit
+def _pelvis_curve(env, c, c_up, half, w, size, gain, tol, rounds, out):
+    n = env.size
+    y = np.empty(n)
+    over = np.empty(n)
+    wide = np.empty(n)
+    push = np.empty(n)
+    _opening(env, c, c_up, half, y)
+    _blur(y, w, out)
+    lo, hi = size // 2, (size - 1) // 2  # scipy's window for an even size too
+    for _ in range(rounds):
+        top = 0.0
+        for i in range(n):
+            over[i] = max(out[i] - env[i], 0.0)
+            top = max(top, over[i])
+        if top < tol:
+            break
+        for i in range(n):
+            m = over[max(i - lo, 0)]
+            for j in range(max(i - lo, 0) + 1, min(i + hi, n - 1) + 1):
+                m = max(m, over[j])
+            wide[i] = m
+        _blur(wide, w, push)
+        for i in range(n):
+            out[i] -= gain * push[i]
+    for i in range(n):
+        out[i] = min(out[i], env[i])
+
+
+def gaussian_weights(sigma: float, truncate: float = 4.0) -> np.ndarray:
+    """The normalised Gaussian taps ``(2r + 1,)``, ``r = int(truncate σ + 0.5)`` (scipy's)."""
+    r = int(truncate * float(sigma) + 0.5)
+    x = np.arange(-r, r + 1, dtype=np.float64)
+    w = np.exp(-0.5 / (float(sigma) * float(sigma)) * x * x)
+    return w / w.sum()
+
+
+def pelvis_curve(env, c: float, c_up: float, half: int, sigma: float, size: int, *, gain: float = 1.5,
+                 tol: float = 1e-5, rounds: int = 10) -> np.ndarray:
+    """A smooth curve under an envelope ``env (n,)``: its :func:`parabolic_opening`
+    (``c``, ``c_up``, ``half``) blurred by a Gaussian of ``sigma`` samples (ends held), then
+    pushed down where it still pokes through, up to ``rounds`` times: by ``gain`` times the
+    blurred running maximum (``size`` samples, scipy's window) of the excess, until that is
+    under ``tol``; at last the lower of it and ``env``."""
+    env = _c(env)
+    out = np.empty_like(env)
+    _pelvis_curve(env, float(c), float(c_up), int(half), gaussian_weights(sigma), int(size), float(gain), float(tol),
+                  int(rounds), out)
+    return out
+
+
 def parabolic_opening(y, c: float, half: int, c_up: float | None = None) -> np.ndarray:
     """Morphological opening of a sampled signal ``y (n,)`` by parabolas (``k`` in samples,
     ``|k| <= half``; ends held): erosion ``e = min_k y[i+k] + c_up k²``, then dilation
@@ -961,8 +1077,7 @@ def parabolic_opening(y, c: float, half: int, c_up: float | None = None) -> np.n
     ``c`` both ways (the default) smooth valleys of any sharpness come back as they are;
     a gentler ``c_up < c`` also bounds their bend, to ``2c·2c_up / (2c − 2c_up)``."""
     y = _c(y)
-    e = np.empty_like(y)
     out = np.empty_like(y)
-    _parabolic(y, float(c if c_up is None else c_up), int(half), 1.0, e)
-    _parabolic(e, float(c), int(half), -1.0, out)
+    if y.size:
+        _opening_k(y, float(c), float(c if c_up is None else c_up), int(half), out)
     return out

@@ -222,6 +222,42 @@ def test_parabolic_opening_by_its_definition():
     assert np.max(np.abs(np.diff(bent, 2))) <= 2 * c * c / (2 * c - c) + 1e-12  # 2c·2c_up / (2c − 2c_up), both ways
 
 
+def test_parabolic_opening_envelope_sweep_equals_the_windowed_definition():
+    """Wide windows take the envelope sweep, narrow ones (where the window binds) the window
+    itself: both give the erosion-then-dilation written out with numpy."""
+    rng = np.random.default_rng(9)
+    for n, half, c, c_up in ((3000, 120, 4e-4, 3.5e-4), (400, 2, 4e-4, 4e-4), (400, 9, 1e-3, 2e-4), (1, 4, 1e-3, 1e-3), (2, 1, 1.0, 1.0)):
+        y = np.cumsum(rng.normal(size=n)) * 0.01
+        k = np.arange(-half, half + 1)
+        idx = np.clip(np.arange(n)[:, None] + k, 0, n - 1)
+        e = np.min(y[idx] + c_up * k * k, axis=1)
+        np.testing.assert_allclose(kernels.parabolic_opening(y, c, half, c_up), np.max(e[idx] - c * k * k, axis=1), rtol=0, atol=1e-14)
+
+
+def test_pelvis_curve_is_the_opening_blurred_and_pushed_under_the_envelope():
+    """Against scipy.ndimage (gaussian_filter1d and maximum_filter1d, mode 'nearest'): the
+    opening blurred, then pushed down by the blurred running maximum of what pokes through."""
+    from scipy.ndimage import gaussian_filter1d, maximum_filter1d
+
+    rng = np.random.default_rng(5)
+    t = np.arange(2000)
+    env = 0.95 - 0.04 * np.abs(np.sin(t / 23.0)) + 0.002 * rng.normal(size=t.size)
+    c, c_up, half, w = 4e-4, 3.5e-4, 30, 6
+    y = gaussian_filter1d(kernels.parabolic_opening(env, c, half, c_up), w / 3.0, mode="nearest")
+    rounds = 0
+    for _ in range(10):
+        over = np.maximum(y - env, 0.0)
+        if over.max() < 1e-5:
+            break
+        rounds += 1
+        y = y - 1.5 * gaussian_filter1d(maximum_filter1d(over, w, mode="nearest"), w / 3.0, mode="nearest")
+    assert rounds >= 1  # the push-down acts
+    got = kernels.pelvis_curve(env, c, c_up, half, w / 3.0, w, gain=1.5, tol=1e-5, rounds=10)
+    np.testing.assert_allclose(got, np.minimum(y, env), rtol=0, atol=1e-14)
+    assert np.all(got <= env)
+    np.testing.assert_allclose(kernels.gaussian_weights(2.0), gaussian_filter1d(np.eye(1, 17, 8)[0], 2.0, mode="constant"), atol=1e-16)
+
+
 def test_clamp_feet_bounds_the_ankle_and_leaves_other_feet_alone():
     rng = np.random.default_rng(30)
     T = 400
