@@ -783,6 +783,21 @@ def _num(v) -> float | None:
     return v if math.isfinite(v) else None
 
 
+def _nums(values) -> tuple[float | None, ...]:
+    """:func:`_num` of each value (in one array pass: figures carry thousands of samples)."""
+    if isinstance(values, (np.ndarray, tuple, list)):
+        try:  # (None becomes NaN, and then None again)
+            a = np.asarray(values, dtype=np.float64).ravel()
+        except (TypeError, ValueError):
+            a = None
+        if a is not None and a.size == len(values):
+            out = a.tolist()
+            for i in np.flatnonzero(~np.isfinite(a)).tolist():
+                out[i] = None
+            return tuple(out)
+    return tuple(_num(v) for v in values)
+
+
 def _check(name, value, limit, unit, op="<=", detail="", *, empty_passes=True) -> Check:
     v = _num(value)
     passed = empty_passes if v is None else bool(_OPS[op](v, limit))
@@ -828,7 +843,7 @@ class Figure:
 
     def __post_init__(self):
         object.__setattr__(self, "value", _num(self.value))
-        object.__setattr__(self, "samples", tuple(_num(s) for s in self.samples))
+        object.__setattr__(self, "samples", _nums(self.samples))
         if self.band is not None:
             lo, hi = self.band
             object.__setattr__(self, "band", (_num(lo), _num(hi)))
@@ -1729,7 +1744,7 @@ def _chord_ptp(y: np.ndarray, t: np.ndarray, a, b, across=None) -> np.ndarray:
 
 
 def _mean(v) -> float | None:
-    v = [x for x in v if x is not None and np.isfinite(x)]
+    v = [x for x in v if x is not None and math.isfinite(x)]
     return float(np.mean(v)) if v else None
 
 
