@@ -296,8 +296,11 @@ def _validate(doc, where: str):
     return header, rows, sites
 
 
+_UNLIMITED = ((-math.inf, math.inf),) * 3
+
+
 def _limits(lim, at: str, to_rad: float) -> np.ndarray:
-    out = np.tile([-np.inf, np.inf], (3, 1))
+    out = np.array(_UNLIMITED)
     if lim is None:
         return out
     if not isinstance(lim, dict):
