@@ -728,9 +728,10 @@ class _LegModel:
         in_legs = np.zeros(J, dtype=bool)
         for side, m in body.feet.items():
             joints, slots, solved, base = body.leg_tree[side]
-            self.legs[side] = (joints, slots, solved, np.ascontiguousarray(wr[:, base]), np.ascontiguousarray(wp[:, base]))
+            massive = np.flatnonzero(skel.mass[joints] > 0)  # (the toes' segments weigh nothing)
+            self.legs[side] = (joints, slots, solved, np.ascontiguousarray(wr[:, base]), np.ascontiguousarray(wp[:, base]), massive)
             in_legs[joints] = True
-        self.leg_mass = np.concatenate([skel.mass[v[0]] for v in self.legs.values()])
+        self.leg_mass = np.concatenate([skel.mass[v[0][v[5]]] for v in self.legs.values()])
         up = np.flatnonzero(~in_legs)
         r = skel.to_world(wr, wp, up, skel.com[up])  # (T, Ju, 3) from the root
         self.moments = kernels.mass_moments(t, r, skel.mass[up], *self.stencils)
@@ -745,15 +746,15 @@ class _LegModel:
         rots, col = {}, 0
         for side, pose in poses.items():
             m = self.body.feet[side]
-            joints, slots, solved, pelvis_rot, pelvis_rel = self.legs[side]
+            joints, slots, solved, pelvis_rot, pelvis_rel, massive = self.legs[side]
             if self._clamps.get(side, (None,))[0] is not pose:  # (a pose keeps its clamp weights)
                 self._clamps[side] = (pose, _ankle_clamp(self.body, side, pose, self.ground))
             rots[side] = kernels.leg_chain(
                 pelvis_rot, pelvis_rel + root, skel.rest_translation[m.hip], m.thigh, m.shank, pose.ankle_pos,
                 pose.foot_rot, pose.toe_rot, slots, skel.rest_translation[joints], self.upper[0, joints],
-                skel.com[joints], solved, seg, col, clamp=self._clamps[side][1],
+                skel.com[joints], solved, seg, col, clamp=self._clamps[side][1], centres=massive,
             )
-            col += joints.size
+            col += massive.size
         sums = kernels.zmp_sums(self.t, seg, self.leg_mass, self.g, self.gh, *self.stencils, carried=(root, self.M_u, self.moments))
         zmp = sums[:, :2] / sums[:, 2:3]
         com = sums[:, 3:] / (self.M_u + self.leg_mass.sum())

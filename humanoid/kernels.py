@@ -37,6 +37,7 @@ __all__ = [
     "polygon_distances",
     "swing_measures",
     "unit_quaternions",
+    "xyzw_float32",
     "zmp_sums",
 ]
 
@@ -652,7 +653,7 @@ def _put(out, f, k, q):
 
 @_par
 def _leg_chain(pelvis_rot, pelvis_pos, hip_off, a, b, max_reach, ankle_pos, foot_rot, toe_rot, weight, lo_x, scale,
-               slots, offsets, rest_rot, com, solved, rots, seg, col):
+               slots, offsets, rest_rot, com, which, solved, rots, seg, col):
     T, n = rots.shape[0], rots.shape[1]
     lo = abs(a - b) + 1e-6
     hi = (a + b) * max_reach
@@ -672,13 +673,15 @@ def _leg_chain(pelvis_rot, pelvis_pos, hip_off, a, b, max_reach, ankle_pos, foot
             for c in range(4):
                 rots[f, solved[3], c] = toe_rot[f, c]
             _chain_frame(rots, f, joints, slots, offsets, pelvis_rot, pelvis_pos, wr, wp)
-            for j in range(n):
+            for i in range(which.size):
+                j = which[i]
                 cx, cy, cz = _rotate(wr[j, 0], wr[j, 1], wr[j, 2], wr[j, 3], com[j, 0], com[j, 1], com[j, 2])
-                seg[f, col + j, 0], seg[f, col + j, 1], seg[f, col + j, 2] = wp[j, 0] + cx, wp[j, 1] + cy, wp[j, 2] + cz
+                seg[f, col + i, 0], seg[f, col + i, 1], seg[f, col + i, 2] = wp[j, 0] + cx, wp[j, 1] + cy, wp[j, 2] + cz
 
 
 def leg_chain(pelvis_rot, pelvis_pos, hip_offset, thigh: float, shank: float, ankle_pos, foot_rot, toe_rot,
-              slots, offsets, rest_rot, com, solved, seg, col: int, *, max_reach: float = 0.9995, clamp=None) -> np.ndarray:
+              slots, offsets, rest_rot, com, solved, seg, col: int, *, max_reach: float = 0.9995, clamp=None,
+              centres=None) -> np.ndarray:
     """One leg of a walk pass: the local rotations of hip, knee and ankle that put the ankle
     joint on ``ankle_pos (T, 3)`` with the foot at world rotation ``foot_rot (T, 4)``,
     ``toe_rot (T, 4)`` for the toes, then the leg's forward kinematics from the pelvis and
@@ -696,17 +699,21 @@ def leg_chain(pelvis_rot, pelvis_pos, hip_offset, thigh: float, shank: float, an
     would bend past ``lo_x``, exactly as :func:`clamp_feet` pitches it for these hips.
 
     Returns the leg's local rotations ``(T, n, 4)``; the segment centres go into
-    ``seg[:, col:col + n]`` (a ``(T, K, 3)`` C-contiguous array).
+    ``seg[:, col:col + m]`` (a ``(T, K, 3)`` C-contiguous array): of the joints at the slots
+    ``centres (m,)`` in their order (all ``n`` by default; e.g. only those with mass).
     """
     T = np.shape(pelvis_rot)[0]
     slots = np.ascontiguousarray(slots, dtype=np.int64)
     n = slots.size
-    if np.any(slots >= np.arange(n)) or seg.shape[0] != T or not (0 <= col and col + n <= seg.shape[1]) or not seg.flags.c_contiguous:
-        raise ValueError("leg_chain: parents must come first, and seg must be a C-contiguous (T, K >= col + n, 3) array")
+    which = np.arange(n, dtype=np.int64) if centres is None else np.ascontiguousarray(centres, dtype=np.int64)
+    m = which.size
+    if (np.any(slots >= np.arange(n)) or seg.shape[0] != T or not (0 <= col and col + m <= seg.shape[1]) or not seg.flags.c_contiguous
+            or (m and (which.min() < 0 or which.max() >= n))):
+        raise ValueError("leg_chain: parents must come first, centres among the n slots, and seg a C-contiguous (T, K >= col + m, 3) array")
     rots = np.empty((T, n, 4))
     weight, lo_x, scale = (np.zeros(T), 0.0, 1.0) if clamp is None else (_c(clamp[0]), float(clamp[1]), float(clamp[2]))
     _leg_chain(_c(pelvis_rot), _c(pelvis_pos), _c(hip_offset), float(thigh), float(shank), float(max_reach),
-               _c(ankle_pos), _c(foot_rot), _c(toe_rot), weight, lo_x, scale, slots, _c(offsets), _c(rest_rot), _c(com),
+               _c(ankle_pos), _c(foot_rot), _c(toe_rot), weight, lo_x, scale, slots, _c(offsets), _c(rest_rot), _c(com), which,
                np.ascontiguousarray(solved, dtype=np.int64), rots, seg, int(col))
     return rots
 
@@ -761,6 +768,20 @@ def unit_quaternions(q) -> tuple[np.ndarray, float]:
     worst = np.empty(q.shape[0])
     _unit(q, out, worst)
     return out, float(worst.max(initial=0.0))
+
+
+@_jit
+def _xyzw32(q, out):
+    for i in range(q.shape[0]):
+        out[i, 0], out[i, 1], out[i, 2], out[i, 3] = q[i, 1], q[i, 2], q[i, 3], q[i, 0]
+
+
+def xyzw_float32(q, out) -> None:
+    """``(w, x, y, z)`` float64 quaternions ``q (N, 4)`` into ``out (N, 4)`` float32 as
+    ``(x, y, z, w)`` (Gf's memory order), in one pass."""
+    if out.dtype != np.float32 or not out.flags.c_contiguous or np.shape(q) != out.shape or out.ndim != 2 or out.shape[1] != 4:
+        raise ValueError("xyzw_float32: q (N, 4) and a C-contiguous float32 out of the same shape")
+    _xyzw32(_c(q), out)
 
 
 # ---------------------------------------------------------------------- rotation tracks
@@ -863,17 +884,17 @@ def _reach(ax, ay, az, bx, by, bz, c):
     return slack / den if den > 0.0 else 0.0
 
 
-@_jit
+@_par
 def _squad_table(kt, c, limit, table):
     K, J = c.shape[1], c.shape[2]
     S = K - 1
-    lv = np.empty((3, S))
-    ax = np.empty((3, S))
-    th = np.empty(S)
-    oo = np.zeros((3, K))
-    oi = np.zeros((3, K))
     c2 = (2.0 * limit) ** 2
-    for j in range(J):
+    for j in nb.prange(J):  # the joints on every core, each with its scratch
+        lv = np.empty((3, S))
+        ax = np.empty((3, S))
+        th = np.empty(S)
+        oo = np.zeros((3, K))
+        oi = np.zeros((3, K))
         for i in range(S):  # the keys' geodesics: θ, n of q_i⁻¹ q_{i+1}
             aw, ax_, ay_, az_ = c[0, i, j], -c[1, i, j], -c[2, i, j], -c[3, i, j]
             dw, dx, dy, dz = _qmul(aw, ax_, ay_, az_, c[0, i + 1, j], c[1, i + 1, j], c[2, i + 1, j], c[3, i + 1, j])

@@ -76,7 +76,7 @@ from typing import Mapping
 
 import numpy as np
 
-from . import __version__, quat
+from . import __version__, kernels, quat
 from .atomic import replacing
 from .errors import FileFormatError
 from .motion import Clip
@@ -149,9 +149,9 @@ def _to_xyzw_float32(q: np.ndarray, out: np.ndarray | None = None) -> np.ndarray
     q = np.asarray(q)
     if out is None:
         out = np.empty(q.shape, dtype=np.float32)
-    flat_in, flat_out = q.reshape(-1, 4), out.reshape(-1, 4)  # 2-D slices copy fastest
-    flat_out[:, :3] = flat_in[:, 1:]
-    flat_out[:, 3] = flat_in[:, 0]
+    if not out.flags.c_contiguous:
+        raise ValueError("_to_xyzw_float32: out must be C-contiguous")
+    kernels.xyzw_float32(q.reshape(-1, 4), out.reshape(-1, 4))  # (a view of out)
     return out
 
 

@@ -167,6 +167,11 @@ def test_leg_chain_is_the_two_bone_chain_then_subtree_fk_and_segment_centres():
     wr, wp = kernels.fk_subtree(rots, np.arange(n), slots, offsets, pelvis_rot, pelvis_pos)
     np.testing.assert_allclose(seg[:, 1:-1], kernels.points(wr, wp, np.arange(n), com), atol=1e-15)
     assert np.isnan(seg[:, 0]).all() and np.isnan(seg[:, -1]).all()  # only its own columns written
+    some = np.full((T, 3, 3), np.nan)  # the centres of some joints only, in the order given
+    kernels.leg_chain(pelvis_rot, pelvis_pos, hip_off, 0.43, 0.42, ankle, foot_rot, toe_rot, slots, offsets,
+                      rest_rot, com, solved, some, 1, centres=[4, 0])
+    np.testing.assert_array_equal(some[:, 1:], seg[:, [5, 1]])
+    assert np.isnan(some[:, 0]).all()
 
 
 
