@@ -188,6 +188,22 @@ class _Body:
             base = int(skel.parents[m.hip])
             slots = np.array([-1 if skel.parents[j] == base else slot[int(skel.parents[j])] for j in joints])
             self.leg_tree[side] = (joints, slots, [slot[j] for j in (m.hip, m.knee, m.ankle, m.mtp)], base)
+        # the upper body's weighing segments (everything but the legs) and the legs' bases,
+        # with the chains that carry them from the root: the joints, parents first (the root's
+        # own slot is -1, under an identity base at the origin), their parents' slots, offsets
+        in_legs = np.zeros(skel.num_joints, dtype=bool)
+        for joints, *_ in self.leg_tree.values():
+            in_legs[joints] = True
+        self.upper_massive = np.flatnonzero(~in_legs & (np.asarray(skel.mass) > 0))
+        need = np.zeros(skel.num_joints, dtype=bool)
+        for j in [*self.upper_massive, *(v[3] for v in self.leg_tree.values()), 0]:
+            for c in skel.chain(int(j)):
+                need[c] = True
+        chain = np.flatnonzero(need)
+        at = {int(j): k for k, j in enumerate(chain)}
+        offsets = np.asarray(skel.rest_translation, dtype=np.float64)[chain].copy()
+        offsets[0] = 0.0  # (the root joint sits at the root translation itself)
+        self.upper_chain = (chain, np.array([-1 if j == 0 else at[int(skel.parents[j])] for j in chain]), offsets, at)
         self.hip_off = {s: world_pos[m.hip] - world_pos[self.sacro] for s, m in self.feet.items()}
         self.sacro_off = world_pos[self.sacro] - world_pos[0]
         self.rest_com = skel.center_of_mass(world_rot, world_pos)
@@ -722,18 +738,18 @@ class _LegModel:
         self.ground = ground
         self.gh = np.broadcast_to(np.asarray(ground_height, dtype=np.float64), t.shape)
         self.stencils = _end_stencils(t)
-        T, J = upper.shape[:2]
-        wr, wp = skel.fk(upper, np.zeros((T, 3)))
+        T = upper.shape[0]
+        chain, slots_u, offsets_u, at = body.upper_chain  # (only the chains that carry mass or the legs)
+        ident = np.broadcast_to(np.array([1.0, 0.0, 0.0, 0.0]), (T, 4))
+        wr, wp = kernels.fk_subtree(upper, chain, slots_u, offsets_u, ident, np.zeros((T, 3)))
         self.legs = {}
-        in_legs = np.zeros(J, dtype=bool)
         for side, m in body.feet.items():
             joints, slots, solved, base = body.leg_tree[side]
             massive = np.flatnonzero(skel.mass[joints] > 0)  # (the toes' segments weigh nothing)
-            self.legs[side] = (joints, slots, solved, np.ascontiguousarray(wr[:, base]), np.ascontiguousarray(wp[:, base]), massive)
-            in_legs[joints] = True
+            self.legs[side] = (joints, slots, solved, np.ascontiguousarray(wr[:, at[base]]), np.ascontiguousarray(wp[:, at[base]]), massive)
         self.leg_mass = np.concatenate([skel.mass[v[0][v[5]]] for v in self.legs.values()])
-        up = np.flatnonzero(~in_legs)
-        r = skel.to_world(wr, wp, up, skel.com[up])  # (T, Ju, 3) from the root
+        up = body.upper_massive
+        r = kernels.points(wr, wp, [at[int(j)] for j in up], skel.com[up])  # (T, Ju, 3) from the root
         self.moments = kernels.mass_moments(t, r, skel.mass[up], *self.stencils)
         self.M_u = float(skel.mass[up].sum())
         self._clamps: dict = {}
