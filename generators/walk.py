@@ -604,27 +604,27 @@ def _tune_lift(body: _Body, tracks, poses, t, signals, root_xz, root_y, opts: Wa
         k_of = np.searchsorted(np.array([a for a, _ in swings]), ts, side="right") - 1  # each frame's swing
         windows = np.stack(((ph >= 0.1) & (ph < 0.4), (ph >= 0.4) & (ph <= 0.9), (ph >= 0.25) & (ph <= 0.85)), -1)
 
-        def measure(early, mid):
+        def measure(early, mid, need):
             """(heights, swings, 4) for lifts (heights, swings) each: peak knee flexion, lowest
-            toe clearance early and mid swing, lowest heel mid swing."""
+            toe clearance early and mid swing, lowest heel mid swing (those ``need`` picks)."""
             shift = early[:, k_of] * bumps[0] + mid[:, k_of] * bumps[1]
             return kernels.swing_measures(
                 hip, m.thigh, m.shank, pose.ankle_pos, shift, pose.foot_rot, pose.toe_rot, limit_w, limit_lo,
                 _ANKLE_SOFT, body.mtp_from_ankle[side], body.heel_points[side], body.fore_points[side], under,
-                k_of, len(swings), windows,
+                k_of, len(swings), windows, need=need,
             )
 
         n = len(swings)
         lifts = np.zeros((n, 2))
         mids = np.linspace(-0.10, 0.30, 9)
-        table = measure(np.zeros((mids.size, n)), np.repeat(mids[:, None], n, 1))
+        table = measure(np.zeros((mids.size, n)), np.repeat(mids[:, None], n, 1), (False, False, True, True))
         for k in range(n):
             lifts[k, 1] = max(
                 np.interp(opts.target_toe_clearance, table[:, k, 2], mids),
                 np.interp(opts.min_toe_clearance / 2, table[:, k, 3], mids),  # the heel, too, stays clear
             )
         earlies = np.linspace(-0.08, 0.24, 9)
-        res = measure(np.repeat(earlies[:, None], n, 1), np.broadcast_to(lifts[:, 1], (earlies.size, n)))
+        res = measure(np.repeat(earlies[:, None], n, 1), np.broadcast_to(lifts[:, 1], (earlies.size, n)), (True, True, False, False))
         for k in range(n):
             peak, clear = res[:, k, 0], res[:, k, 1]
             h_knee = float(np.interp(opts.knee_peak_swing, peak, earlies)) if peak[-1] > peak[0] else 0.0

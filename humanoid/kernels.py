@@ -564,19 +564,28 @@ def _clamp_feet(hip, a, b, max_reach, ankle, foot_rot, weight, lo_x, scale, out)
 
 @_par
 def _swing_measures(hip, a, b, max_reach, ankle, shift, foot_rot, toe_rot, weight, lo_x, scale, mtp, heel_pts,
-                    fore_pts, ground_y, flat, low0, heel0, windows, swing, out):
+                    fore_pts, ground_y, flat, low0, heel0, windows, swing, need, out):
     lo = abs(a - b) + 1e-6
     hi = (a + b) * max_reach
     H, n = shift.shape[0], shift.shape[1]
     for h in nb.prange(H):
         for s in range(out.shape[1]):
-            out[h, s, 0] = 0.0
-            out[h, s, 1] = out[h, s, 2] = out[h, s, 3] = np.inf
+            out[h, s, 0] = 0.0 if need[0] else np.nan
+            for m in range(1, 4):
+                out[h, s, m] = np.inf if need[m] else np.nan
         for f in range(n):
+            soles = (need[1] and windows[f, 0]) or (need[2] and windows[f, 1]) or (need[3] and windows[f, 2])
+            if not (soles or need[0]):
+                continue  # nothing wanted at this frame
             lift = shift[h, f]
             ax_, ay_, az_ = ankle[f, 0], ankle[f, 1] + lift, ankle[f, 2]
-            dx, dy, dz = ax_ - hip[f, 0], ay_ - hip[f, 1], az_ - hip[f, 2]
-            cosk = min(max((a * a + b * b - (dx * dx + dy * dy + dz * dz)) / (2.0 * a * b), -1.0), 1.0)
+            s = swing[f]
+            if need[0]:
+                dx, dy, dz = ax_ - hip[f, 0], ay_ - hip[f, 1], az_ - hip[f, 2]
+                cosk = min(max((a * a + b * b - (dx * dx + dy * dy + dz * dz)) / (2.0 * a * b), -1.0), 1.0)
+                out[h, s, 0] = max(out[h, s, 0], np.pi - np.arccos(cosk))
+            if not soles:
+                continue
             if flat:
                 qw, qx, qy, qz = _clamp_foot(hip[f, 0], hip[f, 1], hip[f, 2], ax_, ay_, az_,
                                              foot_rot[f, 0], foot_rot[f, 1], foot_rot[f, 2], foot_rot[f, 3],
@@ -595,18 +604,17 @@ def _swing_measures(hip, a, b, max_reach, ankle, shift, foot_rot, toe_rot, weigh
                 low -= ground_y
             else:
                 low, heel = low0[f] + lift, heel0[f] + lift
-            s = swing[f]
-            out[h, s, 0] = max(out[h, s, 0], np.pi - np.arccos(cosk))
-            if windows[f, 0]:
+            if need[1] and windows[f, 0]:
                 out[h, s, 1] = min(out[h, s, 1], low)
-            if windows[f, 1]:
+            if need[2] and windows[f, 1]:
                 out[h, s, 2] = min(out[h, s, 2], low)
-            if windows[f, 2]:
+            if need[3] and windows[f, 2]:
                 out[h, s, 3] = min(out[h, s, 3], heel)
 
 
 def swing_measures(hip, thigh: float, shank: float, ankle, shift, foot_rot, toe_rot, weight, lo_x: float, scale: float,
-                   mtp_from_ankle, heel_points, fore_points, ground, swing, n_swings: int, windows, *, max_reach: float = 0.9995):
+                   mtp_from_ankle, heel_points, fore_points, ground, swing, n_swings: int, windows, *, max_reach: float = 0.9995,
+                   need=(True, True, True, True)):
     """For candidate ankle lifts ``shift (H, n)`` over ``n`` swing frames (of swings
     ``swing (n,)`` in 0..n_swings-1), per candidate and swing ``(H, n_swings, 4)``: the peak
     knee flexion (the leg from hips ``hip (n, 3)`` to the raised ankle ``ankle (n, 3)``), the
@@ -616,7 +624,10 @@ def swing_measures(hip, thigh: float, shank: float, ankle, shift, foot_rot, toe_
 
     ``ground`` is a height (flat: the foot is pitched as :func:`clamp_feet` pitches it and its
     lowest points found on it) or a pair ``(low0, heel0)`` of
-    unlifted clearances ``(n,)`` each (uneven ground: the soles rise with the lift)."""
+    unlifted clearances ``(n,)`` each (uneven ground: the soles rise with the lift).
+
+    ``need (4,)`` picks the measures to compute (the others come back NaN): frames that
+    only the unwanted ones would look at are skipped."""
     flat = np.ndim(ground) == 0
     n = np.shape(hip)[0]
     low0, heel0 = (np.zeros(n), np.zeros(n)) if flat else (_c(ground[0]), _c(ground[1]))
@@ -627,7 +638,7 @@ def swing_measures(hip, thigh: float, shank: float, ankle, shift, foot_rot, toe_
     _swing_measures(_c(hip), float(thigh), float(shank), float(max_reach), _c(ankle), _c(shift), _c(foot_rot),
                     _c(toe_rot), _c(weight), float(lo_x), float(scale), _c(mtp_from_ankle), _c(heel_points),
                     _c(fore_points), float(ground) if flat else 0.0, flat, low0, heel0,
-                    np.ascontiguousarray(windows, dtype=np.bool_), swing, out)
+                    np.ascontiguousarray(windows, dtype=np.bool_), swing, np.array(need, dtype=np.bool_).reshape(4), out)
     return out
 
 

@@ -331,6 +331,10 @@ def test_swing_measures_are_the_clamped_foot_s_lowest_points_and_the_knee_s_peak
             np.testing.assert_allclose(got[:, 2], per_swing(lo_, np.min, windows[:, 1], np.inf), atol=1e-12)
             np.testing.assert_allclose(got[:, 3], per_swing(he_, np.min, windows[:, 2], np.inf), atol=1e-12)
     assert np.isinf(flat[:, S - 1, 1:]).all() and np.all(flat[:, S - 1, 0] == 0)
+    for need in ((False, False, True, True), (True, True, False, False), (False, True, False, False)):
+        some = kernels.swing_measures(*args, 0.01, swing, S, windows, need=need)
+        np.testing.assert_array_equal(some[..., list(need)], flat[..., list(need)])  # only what is asked
+        assert np.isnan(some[..., [not x for x in need]]).all()
 
 def test_contact_runs_measure_from_each_run_s_first_frame():
     rng = np.random.default_rng(32)
