@@ -323,7 +323,7 @@ def generate_walk(plan, skeleton: Skeleton, options: WalkOptions | None = None) 
         dc, _, _, _ = preview_control(padded, 1 / fps, z_c, g, preview=opts.preview)
         root_xz = root_xz - dc[lead : lead + T]
     _, (root, leg_rots), tracks, poses = best
-    local = legs.pose(leg_rots)
+    local = legs.finish(leg_rots)
     clip = Clip(skeleton, t, root, local, fps)
     keys = (kt, local[key_idx])
     root_keys = (kt, root[key_idx])
@@ -776,9 +776,10 @@ class _LegModel:
         com = sums[:, 3:] / (self.M_u + self.leg_mass.sum())
         return rots, com, zmp
 
-    def pose(self, leg_rots) -> np.ndarray:
-        """The whole body's local rotations ``(T, J, 4)``."""
-        local = self.upper.copy()
+    def finish(self, leg_rots) -> np.ndarray:
+        """The whole body's local rotations ``(T, J, 4)``: the legs written into the upper
+        body's own array, which the model hands over (it runs no pass after this)."""
+        local, self.upper = self.upper, None
         for side, rots in leg_rots.items():
             local[:, self.legs[side][0]] = rots
         return local
