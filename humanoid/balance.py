@@ -63,7 +63,7 @@ from typing import TYPE_CHECKING, Mapping, Sequence
 import numpy as np
 
 from . import kernels
-from .errors import HumanoidError, UnknownJointError
+from .errors import HumanoidError, SkeletonError, UnknownJointError
 from .skeleton import Site, Skeleton
 
 if TYPE_CHECKING:  # the clip is only duck-typed here (times, root_translation, local_rot)
@@ -596,11 +596,19 @@ class _Posed:
 
     @property
     def com(self) -> np.ndarray:
-        return self._get("com", lambda: self.skeleton.mass_centre(self.segments))
+        if self.skeleton.total_mass <= 0:
+            raise SkeletonError(f"skeleton {self.skeleton.name!r} has no segment masses; cannot compute a centre of mass")
+        seg, m = self.weighing
+        return self._get("com", lambda: kernels.mass_centre(seg, m))
 
     @property
-    def segments(self) -> np.ndarray:
-        return self._get("seg", lambda: self.skeleton.segment_com_positions(*self.world))
+    def weighing(self) -> tuple[np.ndarray, np.ndarray]:
+        """The centres ``(T, Jm, 3)`` and masses ``(Jm,)`` of the segments that have mass (a
+        rig's massless joints, fingers and toes, add nothing to the CoM or the ZMP)."""
+        m = np.asarray(self.skeleton.mass, dtype=np.float64)
+        joints = np.flatnonzero(m > 0)
+        seg = self._get("seg", lambda: self.skeleton.to_world(*self.world, joints, self.skeleton.com[joints]))
+        return seg, m[joints]
 
     def sites(self, sites) -> np.ndarray:
         names = tuple(x if isinstance(x, str) else x.name for x in sites)
@@ -1190,8 +1198,8 @@ def zmp_multibody(skeleton: Skeleton, clip: "Clip", *, g: float = G, ground_heig
     t = _times(clip)
     if skeleton.total_mass <= 0:
         raise HumanoidError(f"skeleton {skeleton.name!r} has no segment masses; cannot compute a ZMP")
-    seg = _posed(skeleton, clip).segments  # (T, J, 3)
-    return zmp_of_points(t, seg, skeleton.mass, g=g, ground_height=ground_height)
+    seg, m = _posed(skeleton, clip).weighing  # (T, Jm, 3), the segments with mass
+    return zmp_of_points(t, seg, m, g=g, ground_height=ground_height)
 
 
 def zmp_of_points(t, seg, m, *, g: float = G, ground_height=0.0) -> np.ndarray:
