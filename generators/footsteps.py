@@ -257,10 +257,10 @@ class Footprint:
         if self.side not in SIDES:
             raise FootprintError(f"field 'side' must be 'left' or 'right', got {self.side!r}")
         pos = self.position
-        if isinstance(pos, (str, bytes)) or not isinstance(pos, (Sequence, np.ndarray)) or len(pos) != 2:
-            raise FootprintError(f"field 'position' must be [x, z], two numbers, got {pos!r}")
-        if isinstance(pos, np.ndarray) and pos.dtype == np.float64 and pos.shape == (2,) and math.isfinite(pos[0] + pos[1]):
+        if type(pos) is np.ndarray and pos.dtype == np.float64 and pos.shape == (2,) and math.isfinite(pos[0] + pos[1]):
             pos = pos.copy()  # already two finite floats (as the planner makes them)
+        elif isinstance(pos, (str, bytes)) or not isinstance(pos, (Sequence, np.ndarray)) or len(pos) != 2:
+            raise FootprintError(f"field 'position' must be [x, z], two numbers, got {pos!r}")
         else:
             pos = np.array([_real(p, "field 'position'") for p in pos])
         pos.setflags(write=False)
@@ -1045,10 +1045,14 @@ def plan_path(
 
     s_raw, xz_raw, th_raw = path._samples(params, leg)
     total = float(s_raw[-1])
-    n_grid = max(2, int(math.ceil(total / _SAMPLE_SPACING)) + 1)
-    s = np.linspace(0.0, total, n_grid)
-    xz = np.stack([np.interp(s, s_raw, xz_raw[:, 0]), np.interp(s, s_raw, xz_raw[:, 1])], axis=1)
-    theta = np.interp(s, s_raw, th_raw)
+    if isinstance(path, Straight):  # no bend to measure: its two ends are the line exactly
+        n_grid = 2
+        s, xz, theta = np.array([0.0, total]), xz_raw[[0, -1]], th_raw[[0, -1]]
+    else:
+        n_grid = max(2, int(math.ceil(total / _SAMPLE_SPACING)) + 1)
+        s = np.linspace(0.0, total, n_grid)
+        xz = np.stack([np.interp(s, s_raw, xz_raw[:, 0]), np.interp(s, s_raw, xz_raw[:, 1])], axis=1)
+        theta = np.interp(s, s_raw, th_raw)
 
     ell = params.step_length
     if n_grid > 2:
