@@ -1978,26 +1978,35 @@ def gait_figures(
     # CoM-based direction per step would tilt with the lateral sway.
     strikes = sorted((int(f), foot) for foot, hs in hs_all.items() for f in hs)
     heel_xz = {foot: pos[:, ev.feet[foot]["heel"]][:, [0, 2]] for foot in ev.feet}
+    pairs = [(f0, a, f1, b) for (f0, a), (f1, b) in zip(strikes[:-1], strikes[1:]) if a != b]
     step_t, step_len, step_wid, step_chord = [], [], [], []
-    for (f0, a), (f1, b) in zip(strikes[:-1], strikes[1:]):
-        if a == b:
-            continue
-        ha, hb = heel_xz[a][f0], heel_xz[b][f1]
-        nxt_a = hs_all[a][hs_all[a] > f1]
-        prv_b = hs_all[b][hs_all[b] < f0]
-        if nxt_a.size:
-            line = heel_xz[a][nxt_a[0]] - ha
-        elif prv_b.size:
-            line = hb - heel_xz[b][prv_b[-1]]
-        else:
-            line = direction[(f0 + f1) // 2]
-        nl = np.linalg.norm(line)
-        dirs = line / nl if nl > 1e-9 else direction[(f0 + f1) // 2]
+    if pairs:  # (all steps at once)
+        f0, f1 = np.array([p[0] for p in pairs]), np.array([p[2] for p in pairs])
+        first, second = np.array([p[1] for p in pairs]), np.array([p[3] for p in pairs])
+        mid = direction[(f0 + f1) // 2]
+        ha, hb, line = np.empty((f0.size, 2)), np.empty((f0.size, 2)), mid.copy()
+        for foot in ev.feet:
+            ha[first == foot] = heel_xz[foot][f0[first == foot]]
+            hb[second == foot] = heel_xz[foot][f1[second == foot]]
+        for foot in ev.feet:  # else b's stride that ends with the step (a's, below, wins)
+            hs = hs_all[foot]
+            prv = np.searchsorted(hs, f0, side="left") - 1
+            use = (second == foot) & (prv >= 0)
+            line[use] = hb[use] - heel_xz[foot][hs[prv[use]]]
+        for foot in ev.feet:  # a's stride that spans the step
+            hs = hs_all[foot]
+            nxt = np.searchsorted(hs, f1, side="right")
+            use = (first == foot) & (nxt < hs.size)
+            line[use] = heel_xz[foot][hs[nxt[use]]] - ha[use]
+        nl = np.sqrt(np.sum(line * line, axis=-1))
+        ok = nl > 1e-9
+        dirs = np.where(ok[:, None], line / np.where(ok, nl, 1.0)[:, None], mid)
         dh = hb - ha
-        step_t.append(t[f1] - t[f0])
-        step_len.append(float(dh @ dirs))
-        step_wid.append(abs(float(_cross2(dirs, dh))) * 100)
-        step_chord.append(float(np.linalg.norm(com[f1, [0, 2]] - com[f0, [0, 2]])))
+        chord = com[f1][:, [0, 2]] - com[f0][:, [0, 2]]
+        step_t = (t[f1] - t[f0]).tolist()
+        step_len = np.sum(dh * dirs, axis=-1).tolist()
+        step_wid = (np.abs(_cross2(dirs, dh)) * 100).tolist()
+        step_chord = np.sqrt(np.sum(chord * chord, axis=-1)).tolist()
     if step_t:
         samples["cadence"] = [60.0 / x for x in step_t]
         samples["step_length"] = step_len
