@@ -33,7 +33,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from humanoid import quat
+from humanoid import kernels, quat
 from humanoid.skeleton import Skeleton
 
 __all__ = ["FootModel", "Stance", "FootTrack", "foot_model", "FootPose", "lift_bumps"]
@@ -49,6 +49,10 @@ _BUMPS = ((3, 7), (5, 4))
 def _bump(tau, a: int, b: int):
     peak = a / (a + b)
     return tau**a * (1 - tau) ** b / (peak**a * (1 - peak) ** b)
+
+
+_BUMP_SCALE = np.array([1.0 / ((a / (a + b)) ** a * (b / (a + b)) ** b) for a, b in _BUMPS])  # (the kernel's: 1 / the peak)
+assert _BUMPS == ((3, 7), (5, 4))  # (the exponents kernels.foot_track is written with)
 
 
 def lift_bumps(tau) -> np.ndarray:
@@ -276,6 +280,21 @@ class FootTrack:
 
     # ------------------------------------------------------------------ evaluation
     def evaluate(self, t) -> FootPose:
+        """The foot at times ``t``: one compiled pass over the frames
+        (:func:`humanoid.kernels.foot_track`; :meth:`_evaluate_np` is its numpy definition)."""
+        t = np.atleast_1d(np.asarray(t, dtype=np.float64))
+        tb, m = self._table(), self.model
+        pos, pitch, heading, toe_pitch, phase, in_swing = kernels.foot_track(
+            t, tb["anchor"], tb["heading"], tb["on"], tb["off"], tb["flat"], tb["ho"], tb["soft"], tb["roll_in"],
+            tb["roll_out"], self.lift, _BUMP_SCALE, m.ankle_off, m.heel_off, m.mtp_off, self.heel_strike_pitch,
+            self.toe_off_pitch, _STEP_UP,
+        )
+        foot_rot = quat.mul(_ry(heading), _rx(-pitch))
+        toe_rot = _rx(pitch - toe_pitch)  # local rotation of the toe joint relative to the rear foot
+        return FootPose(pos, foot_rot, toe_rot, pitch, in_swing, phase)
+
+    def _evaluate_np(self, t) -> FootPose:
+        """:meth:`evaluate` in numpy over all frames at once (the definition the kernel is tested against)."""
         t = np.atleast_1d(np.asarray(t, dtype=np.float64))
         T = t.size
         tb = self._table()

@@ -24,6 +24,7 @@ __all__ = [
     "contact_runs",
     "fk",
     "fk_subtree",
+    "foot_track",
     "geodesics",
     "hulls",
     "leg_chain",
@@ -727,6 +728,146 @@ def leg_chain(pelvis_rot, pelvis_pos, hip_offset, thigh: float, shank: float, an
                _c(ankle_pos), _c(foot_rot), _c(toe_rot), weight, lo_x, scale, slots, _c(offsets), _c(rest_rot), _c(com), which,
                np.ascontiguousarray(solved, dtype=np.int64), rots, seg, int(col))
     return rots
+
+
+# ---------------------------------------------------------------------- foot tracks
+@_jit
+def _clip01(x):
+    return min(max(x, 0.0), 1.0)
+
+
+@_jit
+def _smooth5(x):
+    return 10.0 * x**3 - 15.0 * x**4 + 6.0 * x**5
+
+
+@_jit
+def _pivot(ax, ay, az, heading, px, py, pz, ankle_off, pitch, rate):
+    """Ankle position and velocity of a foot pitched toe-up by ``pitch`` (rate ``rate``) about
+    the pivot ``p`` (foot frame), on the anchor ``a`` with ``heading``."""
+    hw, hy = np.cos(heading / 2), np.sin(heading / 2)
+    rw, rx = np.cos(-pitch / 2), np.sin(-pitch / 2)
+    r0, r1, r2 = _rotate(rw, rx, 0.0, 0.0, ankle_off[0] - px, ankle_off[1] - py, ankle_off[2] - pz)
+    qx, qy, qz = _rotate(hw, 0.0, hy, 0.0, px + r0, py + r1, pz + r2)
+    w = -rate
+    vx, vy, vz = _rotate(hw, 0.0, hy, 0.0, 0.0, -w * r2, w * r1)
+    return ax + qx, ay + qy, az + qz, vx, vy, vz
+
+
+@_jit
+def _heel_strike_at(on, flat, roll_in, pitch0, k, t):
+    d = max(flat[k] - on[k], 1e-9)
+    tau = _clip01((t - on[k]) / d)
+    theta = pitch0 * roll_in[k]
+    return theta * (1 - tau) ** 2, -2 * theta * (1 - tau) / d
+
+
+@_jit
+def _heel_off_at(ho, off, roll_out, soft, pitch0, k, t):
+    d = max(off[k] - ho[k], 1e-9)
+    tau = _clip01((t - ho[k]) / d)
+    theta = pitch0 * roll_out[k]
+    if soft[k]:
+        return -theta * tau * tau * (3 - 2 * tau), -6 * theta * tau * (1 - tau) / d
+    return -theta * (1.5 * tau**2 - 0.5 * tau**3), -theta * (3.0 * tau - 1.5 * tau**2) / d
+
+
+@_jit
+def _pitch_profile(tau, p0, m0, p1, m1):
+    mid = p1 - p0
+    if tau <= 0.5:
+        a, b, ma, mb, u = p0, 0.0, m0, mid, tau / 0.5
+    else:
+        a, b, ma, mb, u = 0.0, p1, mid, m1, (tau - 0.5) / 0.5
+    return (2 * u**3 - 3 * u**2 + 1) * a + (u**3 - 2 * u**2 + u) * 0.5 * ma + (-2 * u**3 + 3 * u**2) * b + (u**3 - u**2) * 0.5 * mb
+
+
+@_jit
+def _foot_track(t, anchor, heading, on, off, flat, ho, soft, roll_in, roll_out, lift, bumps, ankle_off, heel_off, mtp_off,
+                hs_pitch, to_pitch, step_up, pos, pitch_out, head_out, toe_out, phase, swing):
+    S = on.size
+    for f in range(t.size):
+        tf = t[f]
+        k = min(max(np.searchsorted(on, tf, side="right") - 1, 0), S - 1)
+        if not (tf > off[k] and k < S - 1):  # stance k: heel strike, flat, heel off
+            swing[f] = False
+            phase[f] = np.nan
+            if tf < flat[k]:
+                p, _ = _heel_strike_at(on, flat, roll_in, hs_pitch, k, tf)
+            elif tf > ho[k]:
+                p, _ = _heel_off_at(ho, off, roll_out, soft, to_pitch, k, tf)
+            else:
+                p = 0.0
+            piv = mtp_off if tf > ho[k] else heel_off
+            x, y, z, _, _, _ = _pivot(anchor[k, 0], anchor[k, 1], anchor[k, 2], heading[k], piv[0], piv[1], piv[2], ankle_off, p, 0.0)
+            pos[f, 0], pos[f, 1], pos[f, 2] = x, y, z
+            pitch_out[f], head_out[f] = p, heading[k]
+            toe_out[f] = 0.0 if tf > ho[k] else p
+            continue
+        a, b = k, k + 1  # the swing between stances a and b
+        swing[f] = True
+        t_off, t_on = off[a], on[b]
+        T_sw = t_on - t_off
+        tau = (tf - t_off) / T_sw
+        phase[f] = tau
+        p0, r0 = _heel_off_at(ho, off, roll_out, soft, to_pitch, a, t_off)
+        p1, r1 = _heel_strike_at(on, flat, roll_in, hs_pitch, b, t_on)
+        P0x, P0y, P0z, V0x, V0y, V0z = _pivot(anchor[a, 0], anchor[a, 1], anchor[a, 2], heading[a], mtp_off[0], mtp_off[1], mtp_off[2], ankle_off, p0, r0)
+        P1x, P1y, P1z, V1x, V1y, V1z = _pivot(anchor[b, 0], anchor[b, 1], anchor[b, 2], heading[b], heel_off[0], heel_off[1], heel_off[2], ankle_off, p1, r1)
+        u3, u4, u5 = tau**3, tau**4, tau**5
+        h0 = 1 - 10 * u3 + 15 * u4 - 6 * u5
+        h1 = tau - 6 * u3 + 8 * u4 - 3 * u5
+        h4 = -4 * u3 + 7 * u4 - 3 * u5
+        h5 = 10 * u3 - 15 * u4 + 6 * u5
+        x = h0 * P0x + h1 * T_sw * V0x + h4 * T_sw * V1x + h5 * P1x
+        y = h0 * P0y + h1 * T_sw * V0y + h4 * T_sw * V1y + h5 * P1y
+        z = h0 * P0z + h1 * T_sw * V0z + h4 * T_sw * V1z + h5 * P1z
+        rise = P1y - P0y
+        up = rise > step_up
+        if up:  # a step up: the foot rises first and moves forward after, over the nosing
+            sh = _smooth5(_clip01((tau - 0.2) / 0.8))
+            x += (P1x - P0x) * (sh - h5)
+            z += (P1z - P0z) * (sh - h5)
+        if abs(rise) > step_up:  # stairs: climb early, or stay up until over the edge
+            tv = _clip01(tau / 0.7) if up else _clip01((tau - 0.3) / 0.7)
+            y += rise * (_smooth5(tv) - h5)
+        y += lift[a, 0] * bumps[0] * tau ** 3 * (1 - tau) ** 7 + lift[a, 1] * bumps[1] * tau ** 5 * (1 - tau) ** 4
+        pos[f, 0], pos[f, 1], pos[f, 2] = x, y, z
+        tp = _clip01((tau - 0.2) / 0.8) if soft[a] else tau
+        scale = (0.8 if soft[a] else 1.0) * T_sw
+        pt = _pitch_profile(tp, p0, r0 * scale, p1, r1 * scale)
+        dh = (heading[b] - heading[a] + np.pi) % (2 * np.pi) - np.pi
+        head_out[f] = heading[a] + dh * (tau * tau * (3 - 2 * tau))
+        c = _clip01(tau / 0.3)
+        bend = p0 * (1 - c * c * (3 - 2 * c))
+        xx = pt - bend
+        eps = 0.03
+        yy = -xx / eps  # log(1 + e^y), stably (numpy's logaddexp(0, y))
+        soft_max = (max(yy, 0.0) + np.log1p(np.exp(-abs(yy)))) if yy != 0.0 else np.log(2.0)
+        lift_toes = eps * (soft_max - np.log(2.0))
+        c = _clip01((tau - 0.3) / 0.3)
+        pitch_out[f] = pt
+        toe_out[f] = xx + (1.0 - c * c * (3 - 2 * c)) * lift_toes
+
+
+def foot_track(t, anchor, heading, on, off, flat, heel_off_t, soft, roll_in, roll_out, lift, bumps, ankle_off, heel_off,
+               mtp_off, heel_strike_pitch: float, toe_off_pitch: float, step_up: float):
+    """A foot track (:class:`generators.gait.FootTrack`, whose numpy evaluation defines it)
+    at times ``t (T,)``, from its ``S`` stances as arrays (``anchor (S, 3)``, ``heading``,
+    ``on``, ``off``, ``flat``, ``heel_off_t``, ``soft``, ``roll_in``, ``roll_out``, each
+    ``(S,)``), swing lifts ``(S-1, 2)`` with the bumps' normalisers ``bumps (2,)``, and the
+    foot model's offsets: the ankle position ``(T, 3)``, toe-up pitch, heading, the toe
+    segment's own pitch, swing phase (NaN in stance) and whether in swing, per frame."""
+    t = _c(t)
+    T = t.size
+    pos, pitch, head, toe, phase = np.empty((T, 3)), np.empty(T), np.empty(T), np.empty(T), np.empty(T)
+    swing = np.empty(T, dtype=np.bool_)
+    if np.size(on) < 1:
+        raise ValueError("foot_track: at least one stance")
+    _foot_track(t, _c(anchor), _c(heading), _c(on), _c(off), _c(flat), _c(heel_off_t), np.ascontiguousarray(soft, dtype=np.bool_),
+                _c(roll_in), _c(roll_out), _c(np.reshape(lift, (-1, 2))), _c(bumps), _c(ankle_off), _c(heel_off), _c(mtp_off),
+                float(heel_strike_pitch), float(toe_off_pitch), float(step_up), pos, pitch, head, toe, phase, swing)
+    return pos, pitch, head, toe, phase, swing
 
 
 # ---------------------------------------------------------------------- contacts

@@ -219,3 +219,25 @@ def test_swing_ankles_stay_within_their_limit_on_level_ground(rig):
         swing = result.tracks[side].evaluate(result.clip.times).in_swing
         assert excess[swing, rig.index(name)].max() < 0.01, name
     assert walk_report(result, plan).figure("min_toe_clearance").value >= 1.0
+
+
+@pytest.mark.parametrize("case", ["straight", "arc", "stairs"])
+def test_foot_tracks_evaluate_as_their_numpy_definition(rig, case):
+    # the compiled evaluation against the numpy one over every phase: heel strike, flat,
+    # heel off, swings (tuned lifts, turns, steps up and down, soft take-offs), and the
+    # held ends before the first and after the last stance
+    plan = {
+        "straight": lambda: _plan(rig, fs.Straight(steps=6)),
+        "arc": lambda: _plan(rig, fs.Arc(angle=np.pi, radius=1.5)),
+        "stairs": lambda: _file_plan(rig, "stairs_example.json"),
+    }[case]()
+    result = generate_walk(plan, rig)
+    for side, track in result.tracks.items():
+        assert np.any(track.lift != 0.0)
+        t = np.linspace(track.stances[0].t_on - 0.5, track.stances[-1].t_off + 0.5, 4001)
+        got, want = track.evaluate(t), track._evaluate_np(t)
+        assert np.array_equal(got.in_swing, want.in_swing) and np.any(got.in_swing) and not np.all(got.in_swing)
+        assert np.array_equal(np.isnan(got.swing_phase), np.isnan(want.swing_phase))
+        np.testing.assert_allclose(got.swing_phase[got.in_swing], want.swing_phase[got.in_swing], rtol=0, atol=1e-13)
+        for name in ("ankle_pos", "foot_rot", "toe_rot", "pitch"):
+            np.testing.assert_allclose(getattr(got, name), getattr(want, name), rtol=0, atol=1e-13, err_msg=f"{side} {name}")
