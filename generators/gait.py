@@ -29,6 +29,7 @@ Everything is a pure function of time, vectorised over the query times.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -203,8 +204,8 @@ class FootTrack:
             def roll(other):
                 if stride is None:
                     return 1.0
-                d = float(np.linalg.norm(np.asarray(other, float)[[0, 2]] - np.asarray(anchor, float)[[0, 2]]))
-                return float(np.clip(d / stride, 0.4, 1.0))
+                d = math.hypot(float(other[0]) - float(anchor[0]), float(other[2]) - float(anchor[2]))
+                return min(max(d / stride, 0.4), 1.0)
 
             roll_in = roll(fps[k - 1][0]) if k > 0 else 1.0
             roll_out = roll(fps[k + 1][0]) if not last else 1.0
