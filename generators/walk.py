@@ -478,11 +478,10 @@ def _signals(rows: _Rows, tracks, poses, t, plan, com_xz, fps, g, opts: WalkOpti
     n = len(rows.side)
     nominal = float(plan.params.step_length)
     events_s = [(t[0], 0.0)]
-    for k in range(2, n):
-        stride = np.linalg.norm(rows.anchor[k, [0, 2]] - rows.anchor[k - 2, [0, 2]])
-        a = float(np.clip(0.5 * stride / max(nominal, 1e-6), 0.0, 1.2))
-        if k >= n - 2:
-            a *= 0.5  # the closing steps are short and slow
+    d = rows.anchor[2:, [0, 2]] - rows.anchor[:-2, [0, 2]]  # each footprint's stride (from 2 on)
+    amp = np.clip(0.5 * np.sqrt(np.sum(d * d, axis=-1)) / max(nominal, 1e-6), 0.0, 1.2)
+    amp[max(n - 4, 0):] *= 0.5  # the closing steps are short and slow
+    for k, a in zip(range(2, n), amp.tolist()):
         events_s.append((rows.t_on[k], a if rows.side[k] == "left" else -a))
     last_on = max(rows.t_on[-1], rows.t_on[-2])
     events_s.append((last_on + 0.45, 0.0))
