@@ -292,20 +292,6 @@ def polygon_signed_distance(p, polygon) -> np.ndarray:
     return np.where(inside, -d, d)
 
 
-def _hull_batch(pts: np.ndarray, active: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Convex hulls of small point sets, one per frame (compiled: :func:`humanoid.kernels.hulls`).
-
-    ``pts (T, K, 2)``, ``active (T, K)`` bool. Returns ``order (T, K)`` (vertex
-    indices counter-clockwise from the smallest x then z, padded with -1) and
-    ``count (T,)``, the same vertices as :func:`support_polygon` gives frame by frame.
-    Edge ``i → j`` is a hull edge when every other point lies left of it or on the
-    segment; only maximal edges survive (a collinear point beyond the segment
-    forbids it), so each vertex has one outgoing edge. ``O(K³)`` per frame: for
-    the few sole points of two feet.
-    """
-    return kernels.hulls(pts, active, _GEOM_TOL)
-
-
 def _signed_distance_batch(p: np.ndarray, verts: np.ndarray, count: np.ndarray) -> np.ndarray:
     """Signed distance of ``p (T, 2)`` to per-frame convex CCW polygons ``verts (T, K, 2)`` (NaN-padded).
 
@@ -1280,9 +1266,7 @@ class SupportPolygons:
 
 
 def _polygons_from(xz: np.ndarray, contact: np.ndarray) -> SupportPolygons:
-    order, count = _hull_batch(xz, contact)
-    verts = np.take_along_axis(xz, np.maximum(order, 0)[..., None], axis=1)
-    verts = np.where((order >= 0)[..., None], verts, np.nan)
+    verts, count = kernels.hull_vertices(xz, contact, _GEOM_TOL)  # (compiled hulls, their vertices gathered)
     verts.setflags(write=False)
     count.setflags(write=False)
     return SupportPolygons(verts, count)

@@ -26,6 +26,7 @@ __all__ = [
     "fk_subtree",
     "foot_track",
     "geodesics",
+    "hull_vertices",
     "hulls",
     "leg_chain",
     "mass_centre",
@@ -244,6 +245,23 @@ def _hulls(pts, active, tol, order, count):
                 cur = nxt[cur]
             else:
                 order[t, s] = -1
+
+
+@_jit
+def _gather(pts, order, verts):
+    for t in range(order.shape[0]):
+        for s in range(order.shape[1]):
+            k = order[t, s]
+            verts[t, s, 0] = pts[t, k, 0] if k >= 0 else np.nan
+            verts[t, s, 1] = pts[t, k, 1] if k >= 0 else np.nan
+
+
+def hull_vertices(pts: np.ndarray, active: np.ndarray, tol: float):
+    """:func:`hulls` as polygons: the vertices ``(T, K, 2)`` in order (NaN-padded), and ``count (T,)``."""
+    order, count = hulls(pts, active, tol)
+    verts = np.empty(order.shape + (2,))
+    _gather(_c(pts), order, verts)
+    return verts, count
 
 
 def hulls(pts: np.ndarray, active: np.ndarray, tol: float):
