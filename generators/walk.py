@@ -617,20 +617,17 @@ def _tune_lift(body: _Body, tracks, poses, t, signals, root_xz, root_y, opts: Wa
         lifts = np.zeros((n, 2))
         mids = np.linspace(-0.10, 0.30, 9)
         table = measure(np.zeros((mids.size, n)), np.repeat(mids[:, None], n, 1), (False, False, True, True))
-        for k in range(n):
-            lifts[k, 1] = max(
-                np.interp(opts.target_toe_clearance, table[:, k, 2], mids),
-                np.interp(opts.min_toe_clearance / 2, table[:, k, 3], mids),  # the heel, too, stays clear
-            )
+        by_toe = kernels.interp_columns(opts.target_toe_clearance, table[:, :, 2], mids)
+        by_heel = kernels.interp_columns(opts.min_toe_clearance / 2, table[:, :, 3], mids)  # the heel, too, stays clear
+        lifts[:, 1] = np.where(by_heel > by_toe, by_heel, by_toe)  # (Python's max: the first unless the second is larger)
         earlies = np.linspace(-0.08, 0.24, 9)
         res = measure(np.repeat(earlies[:, None], n, 1), np.broadcast_to(lifts[:, 1], (earlies.size, n)), (True, True, False, False))
-        for k in range(n):
-            peak, clear = res[:, k, 0], res[:, k, 1]
-            h_knee = float(np.interp(opts.knee_peak_swing, peak, earlies)) if peak[-1] > peak[0] else 0.0
-            need = opts.min_toe_clearance
-            ok = clear >= need
-            h_clear = float(np.interp(need, clear, earlies)) if ok.any() and not ok[0] else (earlies[0] if ok.all() else earlies[-1])
-            lifts[k, 0] = max(h_knee, h_clear)
+        peak, clear = res[:, :, 0], res[:, :, 1]  # (heights, swings)
+        h_knee = np.where(peak[-1] > peak[0], kernels.interp_columns(opts.knee_peak_swing, peak, earlies), 0.0)
+        need = opts.min_toe_clearance
+        ok = clear >= need
+        h_clear = np.where(ok.any(0) & ~ok[0], kernels.interp_columns(need, clear, earlies), np.where(ok.all(0), earlies[0], earlies[-1]))
+        lifts[:, 0] = np.where(h_clear > h_knee, h_clear, h_knee)
         new[side], new_poses[side] = tr.relift(poses[side], t, lifts)
     return new, new_poses
 

@@ -28,6 +28,7 @@ __all__ = [
     "geodesics",
     "hull_vertices",
     "hulls",
+    "interp_columns",
     "leg_chain",
     "mass_centre",
     "mass_moments",
@@ -658,6 +659,24 @@ def swing_measures(hip, thigh: float, shank: float, ankle, shift, foot_rot, toe_
                     _c(toe_rot), _c(weight), float(lo_x), float(scale), _c(mtp_from_ankle), _c(heel_points),
                     _c(fore_points), float(ground) if flat else 0.0, flat, low0, heel0,
                     np.ascontiguousarray(windows, dtype=np.bool_), swing, np.array(need, dtype=np.bool_).reshape(4), out)
+    return out
+
+
+@_jit
+def _interp_columns(x, xp, fp, out):
+    for k in range(xp.shape[1]):
+        out[k] = np.interp(x, xp[:, k], fp)
+
+
+def interp_columns(x: float, xp, fp) -> np.ndarray:
+    """``np.interp(x, xp[:, k], fp)`` for every column ``k`` of ``xp (H, n)``, ``fp (H,)``:
+    ``(n,)`` (numba's ``np.interp``, numpy's algorithm: equal to the last bit)."""
+    xp = _c(xp)
+    fp = _c(fp)
+    if xp.ndim != 2 or fp.shape != xp.shape[:1]:
+        raise ValueError("interp_columns: xp (H, n) and fp (H,)")
+    out = np.empty(xp.shape[1])
+    _interp_columns(float(x), xp, fp, out)
     return out
 
 

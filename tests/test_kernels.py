@@ -354,3 +354,19 @@ def test_contact_runs_measure_from_each_run_s_first_frame():
             start = f if start is None else start
             assert habs[f, s] == abs(h[f, s])
             np.testing.assert_allclose(drift[f, s], np.hypot(*(pos[f, s, [0, 2]] - pos[start, s, [0, 2]])), rtol=1e-15, atol=0)
+
+
+def test_interp_columns_is_numpy_interp_per_column():
+    rng = np.random.default_rng(41)
+    fp = np.linspace(-0.1, 0.3, 9)
+    for kind in ("sorted", "unsorted", "ties", "inf"):
+        xp = rng.normal(size=(9, 6))
+        if kind != "unsorted":
+            xp = np.sort(xp, axis=0)
+        if kind == "ties":
+            xp[3:5] = xp[3]
+        if kind == "inf":
+            xp[-2:] = np.inf
+        for x in (-5.0, 0.0, float(xp[4, 2]), 0.3, 5.0):
+            want = np.array([np.interp(x, xp[:, k], fp) for k in range(6)])
+            np.testing.assert_array_equal(kernels.interp_columns(x, xp, fp), want)
