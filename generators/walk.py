@@ -690,9 +690,9 @@ def _upper_body(body: _Body, signals, frames) -> np.ndarray:
     opts = signals["opts"]
     s_, lean_, heading = signals["s"][frames], signals["lean"][frames], signals["heading"][frames]
     # spine: counter-rotate the thorax against the pelvis, lean forward with speed
-    twist = opts.spine_counter_rotation * s_ / max(len(body.spine_twist), 1)
+    twist = _ry(opts.spine_counter_rotation * s_ / max(len(body.spine_twist), 1))
     for j in body.spine_twist:
-        local[:, j] = _ry(twist)
+        local[:, j] = twist
     lean = lean_ / max(len(body.lean), 1)
     for j in body.lean:
         local[:, j] = quat.mul(_axis_rot(0, lean), local[:, j])
@@ -705,7 +705,12 @@ def _upper_body(body: _Body, signals, frames) -> np.ndarray:
         local[:, body.elbow[side]] = _axis_rot(0, -np.maximum(elbow, 0.0))
         local[:, body.fingers[side]] = _axis_rot(2, -sign * opts.finger_curl)  # one curl for every finger joint
     # head: level and facing the direction of travel, whatever the trunk does
-    neck_rot, _ = skel.fk_joint(local, np.zeros((T, 3)), skel.parents[body.head])
+    neck_rot = local[:, 0]  # the neck's world rotation: the chain's product (joints at the identity skipped)
+    posed = {body.sacro, *body.spine_twist, *body.lean}
+    ident = np.array([1.0, 0.0, 0.0, 0.0])
+    for j in skel.chain(int(skel.parents[body.head]))[::-1][1:]:
+        if j in posed or np.any(skel.rest_rotation[j] != ident):
+            neck_rot = quat.mul(neck_rot, local[:, j])
     local[:, body.head] = quat.mul(quat.conj(neck_rot), _ry(heading))
     return local
 
