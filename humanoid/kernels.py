@@ -534,11 +534,13 @@ def _leg_frame(pelvis_rot, pelvis_pos, hip_off, a, b, lo, hi, ankle_pos, foot_ro
     qw, qx, qy, qz = pelvis_rot[f, 0], pelvis_rot[f, 1], pelvis_rot[f, 2], pelvis_rot[f, 3]
     ox, oy, oz = _rotate(qw, qx, qy, qz, hip_off[0], hip_off[1], hip_off[2])
     hx, hy, hz = pelvis_pos[f, 0] + ox, pelvis_pos[f, 1] + oy, pelvis_pos[f, 2] + oz
-    fw, fx, fy, fz = _clamp_foot(hx, hy, hz, ankle_pos[f, 0], ankle_pos[f, 1], ankle_pos[f, 2], foot_rot[f, 0],
-                                 foot_rot[f, 1], foot_rot[f, 2], foot_rot[f, 3], weight[f], lo_x, scale, a, b, lo, hi)
-    (tw, tx, ty, tz), (sw, sx, sy, sz) = _leg_frames(
-        hx, hy, hz, ankle_pos[f, 0], ankle_pos[f, 1], ankle_pos[f, 2], fw, fx, fy, fz, a, b, lo, hi,
-    )
+    ax_, ay_, az_ = ankle_pos[f, 0], ankle_pos[f, 1], ankle_pos[f, 2]
+    fw, fx, fy, fz = foot_rot[f, 0], foot_rot[f, 1], foot_rot[f, 2], foot_rot[f, 3]
+    (tw, tx, ty, tz), (sw, sx, sy, sz) = _leg_frames(hx, hy, hz, ax_, ay_, az_, fw, fx, fy, fz, a, b, lo, hi)
+    if weight[f] > 0.0:
+        changed, (fw, fx, fy, fz) = _pitch_clamp(sw, sx, sy, sz, fw, fx, fy, fz, weight[f], lo_x, scale)
+        if changed:  # the leg again for the pitched foot (unchanged feet keep the frames just solved)
+            (tw, tx, ty, tz), (sw, sx, sy, sz) = _leg_frames(hx, hy, hz, ax_, ay_, az_, fw, fx, fy, fz, a, b, lo, hi)
     return (
         _qmul(qw, -qx, -qy, -qz, tw, tx, ty, tz),
         _qmul(tw, -tx, -ty, -tz, sw, sx, sy, sz),
@@ -552,24 +554,31 @@ def _clamp_foot(hx, hy, hz, ax_, ay_, az_, fw, fx, fy, fz, w_f, lo_x, scale, a, 
     if w_f <= 0.0:
         return fw, fx, fy, fz
     _, (sw, sx, sy, sz) = _leg_frames(hx, hy, hz, ax_, ay_, az_, fw, fx, fy, fz, a, b, lo, hi)
+    return _pitch_clamp(sw, sx, sy, sz, fw, fx, fy, fz, w_f, lo_x, scale)[1]
+
+
+@_jit
+def _pitch_clamp(sw, sx, sy, sz, fw, fx, fy, fz, w_f, lo_x, scale):
+    """Whether, and to what, :func:`clamp_feet` pitches the foot ``f`` under a shank at world
+    rotation ``s`` (the leg solved for that foot)."""
     qw, qx, qy, qz = _qmul(sw, -sx, -sy, -sz, fw, fx, fy, fz)  # the ankle's local rotation
     if qw < 0.0:
         qw, qx, qy, qz = -qw, -qx, -qy, -qz
     vn = np.sqrt(qx * qx + qy * qy + qz * qz)
     if vn < 1e-15:
-        return fw, fx, fy, fz
+        return False, (fw, fx, fy, fz)
     ang = 2.0 * np.arctan2(vn, qw)
     rx, ry, rz = ang * qx / vn, ang * qy / vn, ang * qz / vn  # rotation vector
     # a smooth (C¹) lower bound on the x (dorsiflexion) component, blended in by weight:
     # untouched above lo_x + scale, lo_x below lo_x − scale, a parabola between
     if rx >= lo_x + scale:
-        return fw, fx, fy, fz
+        return False, (fw, fx, fy, fz)
     soft = lo_x if rx <= lo_x - scale else lo_x + (rx - lo_x + scale) ** 2 / (4.0 * scale)
     rx = rx + w_f * (soft - rx)
     th = np.sqrt(rx * rx + ry * ry + rz * rz)
     h = 0.5 * th
     k = np.sin(h) / th if th > 1e-12 else 0.5
-    return _qmul(sw, sx, sy, sz, np.cos(h), k * rx, k * ry, k * rz)
+    return True, _qmul(sw, sx, sy, sz, np.cos(h), k * rx, k * ry, k * rz)
 
 
 @_par
