@@ -539,20 +539,16 @@ def _sacro_rot(signals, body: _Body):
 
 
 def _root_height(body: _Body, poses, signals, root_xz, fps):
-    T = root_xz.shape[0]
     _, _, hip_off = _hip_offsets(body, signals)
-    env = np.full(T, np.inf)
-    for side, pose in poses.items():
-        m = body.feet[side]
-        a, b = m.thigh, m.shank
-        d_max = np.sqrt(a * a + b * b + 2 * a * b * np.cos(signals["opts"].min_knee_flexion))
-        hip_xz = root_xz + hip_off[side][:, [0, 2]]
-        r2 = np.sum((hip_xz - pose.ankle_pos[:, [0, 2]]) ** 2, -1)
-        y_max = pose.ankle_pos[:, 1] - hip_off[side][:, 1] + np.sqrt(np.maximum(d_max * d_max - r2, 0.0))
-        # every foot target must be reachable, the swing leg's too: a trailing swing leg that
-        # straightens would whip the knee (near straight, 1 mm of reach is ~5° of knee)
-        env = np.minimum(env, y_max)
-    env = env - 0.002
+    # every foot target must be reachable, the swing leg's too: a trailing swing leg that
+    # straightens would whip the knee (near straight, 1 mm of reach is ~5° of knee)
+    sides = tuple(poses)
+    key = ("_hip_stack", sides)  # (the hips' offsets stacked once per signals)
+    if key not in signals:
+        signals[key] = np.stack([hip_off[s] for s in sides])
+    d_max = [np.sqrt(m.thigh * m.thigh + m.shank * m.shank + 2 * m.thigh * m.shank * np.cos(signals["opts"].min_knee_flexion))
+             for m in (body.feet[s] for s in sides)]
+    env = kernels.reach_envelope(root_xz, signals[key], np.stack([poses[s].ankle_pos for s in sides]), d_max, 0.002)
     # a smooth curve under the envelope: the highest one made of downward parabolas of the
     # pelvis's largest vertical deceleration (a morphological opening: it rides the envelope
     # wherever that bends less, as over each stance leg, and rounds off its narrow peaks),

@@ -38,6 +38,7 @@ __all__ = [
     "points",
     "squad_table",
     "polygon_distances",
+    "reach_envelope",
     "swing_measures",
     "unit_quaternions",
     "xyzw_float32",
@@ -1264,6 +1265,30 @@ def _pelvis_curve(env, c, c_up, half, w, size, gain, tol, rounds, out):
             out[i] -= gain * push[i]
     for i in range(n):
         out[i] = min(out[i], env[i])
+
+
+@_jit
+def _reach_envelope(root_xz, hip_off, ankle, d_max, margin, out):
+    for f in range(root_xz.shape[0]):
+        env = np.inf
+        for s in range(hip_off.shape[0]):
+            dx = root_xz[f, 0] + hip_off[s, f, 0] - ankle[s, f, 0]
+            dz = root_xz[f, 1] + hip_off[s, f, 2] - ankle[s, f, 2]
+            y = ankle[s, f, 1] - hip_off[s, f, 1] + np.sqrt(max(d_max[s] * d_max[s] - (dx * dx + dz * dz), 0.0))
+            env = min(env, y)
+        out[f] = env - margin
+
+
+def reach_envelope(root_xz, hip_offsets, ankles, d_max, margin: float) -> np.ndarray:
+    """The highest root height ``(T,)`` (less ``margin``) at which every hip reaches its ankle
+    within ``d_max``: the root at ``root_xz (T, 2)`` on the ground plane, hips ``hip_offsets
+    (S, T, 3)`` from the root, ankles ``(S, T, 3)``, ``d_max (S,)`` per leg."""
+    root_xz, hip, ank, dm = _c(root_xz), _c(hip_offsets), _c(ankles), _c(d_max)
+    if hip.shape != ank.shape or hip.ndim != 3 or hip.shape[1:] != (root_xz.shape[0], 3) or dm.shape != hip.shape[:1]:
+        raise ValueError("reach_envelope: root_xz (T, 2), hip_offsets and ankles (S, T, 3), d_max (S,)")
+    out = np.empty(root_xz.shape[0])
+    _reach_envelope(root_xz, hip, ank, dm, float(margin), out)
+    return out
 
 
 def gaussian_weights(sigma: float, truncate: float = 4.0) -> np.ndarray:

@@ -370,3 +370,23 @@ def test_interp_columns_is_numpy_interp_per_column():
         for x in (-5.0, 0.0, float(xp[4, 2]), 0.3, 5.0):
             want = np.array([np.interp(x, xp[:, k], fp) for k in range(6)])
             np.testing.assert_array_equal(kernels.interp_columns(x, xp, fp), want)
+
+
+def test_reach_envelope_is_the_lowest_hip_height_that_reaches_each_ankle():
+    rng = np.random.default_rng(43)
+    T = 300
+    root_xz = rng.normal(size=(T, 2)) * 0.1
+    hips = rng.normal(size=(2, T, 3)) * 0.1
+    ankles = rng.normal(size=(2, T, 3)) * [0.3, 0.02, 0.3]
+    d_max = np.array([0.84, 0.80])
+    got = kernels.reach_envelope(root_xz, hips, ankles, d_max, 0.002)
+    want = np.full(T, np.inf)
+    for s in range(2):
+        r2 = np.sum((root_xz + hips[s][:, [0, 2]] - ankles[s][:, [0, 2]]) ** 2, -1)
+        want = np.minimum(want, ankles[s][:, 1] - hips[s][:, 1] + np.sqrt(np.maximum(d_max[s] ** 2 - r2, 0.0)))
+    np.testing.assert_allclose(got, want - 0.002, rtol=0, atol=1e-15)
+    # at that height the farther-reaching leg is exactly d_max long (where it can reach at all)
+    y = got + 0.002
+    lens = [np.linalg.norm(np.column_stack((root_xz[:, 0], y, root_xz[:, 1])) + hips[s] - ankles[s], axis=-1) for s in range(2)]
+    tight = np.minimum(np.abs(lens[0] - d_max[0]), np.abs(lens[1] - d_max[1]))
+    assert np.all(tight[np.all([np.sum((root_xz + hips[s][:, [0, 2]] - ankles[s][:, [0, 2]]) ** 2, -1) < d_max[s] ** 2 for s in range(2)], 0)] < 1e-12)
