@@ -392,20 +392,24 @@ class FootTrack:
     def contact(self, t) -> dict[str, np.ndarray]:
         """Planned contact of each sole site at times ``t``: ``{site name: bool (T,)}``."""
         t = np.asarray(t, dtype=np.float64)
-        heel = np.zeros(t.size, dtype=bool)  # the heel line (back and sides): heel strike → heel off
-        fore = np.zeros(t.size, dtype=bool)  # balls and toes: foot flat → toe off
         sts = self.stances
-        for k, st in enumerate(sts):
-            lo = -np.inf if k == 0 else st.t_on
-            hi = np.inf if k == len(sts) - 1 else st.t_off
-            flat_on = st.t_flat if k > 0 else lo
-            heel_off = st.t_heel_off if k < len(sts) - 1 else hi
-            heel |= (t >= lo) & (t <= heel_off)
-            fore |= (t >= flat_on) & (t <= hi)
+        lo = np.array([-np.inf] + [st.t_on for st in sts[1:]])
+        hi = np.array([st.t_off for st in sts[:-1]] + [np.inf])
+        flat_on = np.array([lo[0]] + [st.t_flat for st in sts[1:]])
+        heel_off = np.array([st.t_heel_off for st in sts[:-1]] + [hi[-1]])
+        heel = _within(t, lo, heel_off)  # the heel line (back and sides): heel strike → heel off
+        fore = _within(t, flat_on, hi)  # balls and toes: foot flat → toe off
         return {s.name: (heel if s.name in self.model.heel_line else fore) for s in self.model.sole_sites}
 
     def swing_intervals(self) -> list[tuple[float, float]]:
         return [(a.t_off, b.t_on) for a, b in zip(self.stances[:-1], self.stances[1:])]
+
+
+def _within(t, lo, hi) -> np.ndarray:
+    """Whether each ``t`` lies in one of the closed intervals ``[lo_k, hi_k]`` (in order,
+    disjoint: a foot's stances follow each other)."""
+    k = np.searchsorted(lo, t, side="right") - 1
+    return (k >= 0) & (t <= hi[np.maximum(k, 0)])
 
 
 def _smoothstep(x):

@@ -416,11 +416,12 @@ def _contact_schedule(tracks, rows: _Rows, t):
     return contacts, ground
 
 
-def _foot_point(rows: _Rows, i: int, body: _Body, frac: float) -> np.ndarray:
-    """Ground point on footprint ``i``'s centre line, ``frac`` of the foot length from the heel (x, z)."""
-    along = float(body.feet[rows.side[i]].heel_off[2]) + frac * body.foot_length
-    h = float(rows.heading[i])  # the heading turns the foot's +Z to (sin h, cos h) in (x, z)
-    return np.array((rows.anchor[i, 0] + along * math.sin(h), rows.anchor[i, 2] + along * math.cos(h)))
+def _foot_points(rows: _Rows, body: _Body, frac: float) -> np.ndarray:
+    """Ground points ``(n, 2)`` (x, z) on every footprint's centre line, ``frac`` of the foot
+    length from the heel."""
+    along = np.array([float(body.feet[s].heel_off[2]) for s in rows.side]) + frac * body.foot_length
+    h = rows.heading  # the heading turns the foot's +Z to (sin h, cos h) in (x, z)
+    return np.column_stack((rows.anchor[:, 0] + along * np.sin(h), rows.anchor[:, 2] + along * np.cos(h)))
 
 
 def _zmp_plan(rows: _Rows, body: _Body, tracks, t, start: float, end: float, opts: WalkOptions):
@@ -434,39 +435,47 @@ def _zmp_plan(rows: _Rows, body: _Body, tracks, t, start: float, end: float, opt
     support polygon throughout (both ends are in contact).
     """
     n = len(rows.side)
+    memo: dict = {}
+
+    def point(i, frac):
+        """Ground point on footprint ``i``'s centre line, ``frac`` of the foot length from the heel."""
+        if frac not in memo:
+            memo[frac] = _foot_points(rows, body, frac)
+        return memo[frac][i]
+
     stance = {}
     for side, tr in tracks.items():
         idx = [i for i, s in enumerate(rows.side) if s == side]
         for i, st in zip(idx, tr.stances):
             stance[i] = st
-    mid_start = 0.5 * (_foot_point(rows, 0, body, 0.5) + _foot_point(rows, 1, body, 0.5))
+    mid_start = 0.5 * (point(0, 0.5) + point(1, 0.5))
     keys = [(start, mid_start)]
     # shift onto the first stance foot (footprint 1) before footprint 0's foot lifts its heel
     ho0 = stance[0].t_heel_off
     keys.append((max(start, ho0 - 0.6), mid_start))
-    keys.append((max(start + 1e-3, ho0 - 0.05), _foot_point(rows, 1, body, opts.zmp_heel + 0.15)))
+    keys.append((max(start + 1e-3, ho0 - 0.05), point(1, opts.zmp_heel + 0.15)))
     for k in range(1, n - 1):
         ss_start = stance[k - 1].t_off  # the other foot lifts: single support on k
         ss_end = stance[k + 1].t_on  # the other foot lands: double support
         if k == n - 2:
             # the last stance of this foot: it stays flat, the closing step lands beside it
-            keys.append((ss_start, _foot_point(rows, k, body, opts.zmp_heel)))
-            keys.append((ss_end, _foot_point(rows, k, body, 0.5)))
+            keys.append((ss_start, point(k, opts.zmp_heel)))
+            keys.append((ss_end, point(k, 0.5)))
             break
         ho = min(max(stance[k].t_heel_off, ss_start + 0.02), ss_end)
         if k > 1:
-            keys.append((ss_start, _foot_point(rows, k, body, opts.zmp_heel)))
-        keys.append((ho, _foot_point(rows, k, body, opts.zmp_forefoot)))
-        keys.append((ss_end, _foot_point(rows, k, body, opts.zmp_forefoot)))
+            keys.append((ss_start, point(k, opts.zmp_heel)))
+        keys.append((ho, point(k, opts.zmp_forefoot)))
+        keys.append((ss_end, point(k, opts.zmp_forefoot)))
         # while only the leading heel is down, the ZMP travels along the segment from the
         # trailing forefoot towards that heel, nine tenths of the way by foot flat
         ff = min(stance[k + 1].t_flat, stance[k].t_off - 1e-3)
         if ff > ss_end + 1e-3:
-            trail = _foot_point(rows, k, body, opts.zmp_forefoot)
-            heel = _foot_point(rows, k + 1, body, 0.0)
+            trail = point(k, opts.zmp_forefoot)
+            heel = point(k + 1, 0.0)
             keys.append((ff, trail + 0.9 * (heel - trail)))
     last_on = max(rows.t_on[-1], rows.t_on[-2])
-    mid_end = 0.5 * (_foot_point(rows, n - 1, body, 0.5) + _foot_point(rows, n - 2, body, 0.5))
+    mid_end = 0.5 * (point(n - 1, 0.5) + point(n - 2, 0.5))
     keys.append((max(last_on + 0.5, stance[n - 1].t_flat + 0.1), mid_end))
     keys.append((end, mid_end))
     return zmp_reference(t, keys), keys
@@ -788,13 +797,10 @@ def _key_frames(t, tracks, opts: WalkOptions) -> np.ndarray:
     """Frames that carry keys: every ``key_interval`` frames, the last, and one at every gait
     event (heel strike, foot flat, heel off, toe off)."""
     T = t.size
-    frames = set(range(0, T, int(opts.key_interval))) | {T - 1}
-    for tr in tracks.values():
-        for st in tr.stances:
-            for te in (st.t_on, st.t_flat, st.t_heel_off, st.t_off):
-                if t[0] <= te <= t[-1]:
-                    frames.add(int(round((te - t[0]) * float(opts.fps))))
-    return np.array(sorted(frames))
+    te = np.array([(st.t_on, st.t_flat, st.t_heel_off, st.t_off) for tr in tracks.values() for st in tr.stances]).ravel()
+    te = te[(t[0] <= te) & (te <= t[-1])]
+    events = np.rint((te - t[0]) * float(opts.fps)).astype(np.int64)  # (round half to even, as round())
+    return np.unique(np.concatenate((np.arange(0, T, int(opts.key_interval)), [T - 1], events)))
 
 
 def _keys_only_errors(body: _Body, t, keys, root_keys, root_plan, poses) -> dict:

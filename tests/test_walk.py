@@ -241,3 +241,12 @@ def test_foot_tracks_evaluate_as_their_numpy_definition(rig, case):
         np.testing.assert_allclose(got.swing_phase[got.in_swing], want.swing_phase[got.in_swing], rtol=0, atol=1e-13)
         for name in ("ankle_pos", "foot_rot", "toe_rot", "pitch"):
             np.testing.assert_allclose(getattr(got, name), getattr(want, name), rtol=0, atol=1e-13, err_msg=f"{side} {name}")
+        # planned contacts: the heel line from heel strike to heel off, the rest from foot flat
+        # to toe off, the first stance from the start and the last to the end
+        sts, heel, fore = track.stances, np.zeros(t.size, bool), np.zeros(t.size, bool)
+        for k, s in enumerate(sts):
+            lo, hi = (-np.inf if k == 0 else s.t_on), (np.inf if k == len(sts) - 1 else s.t_off)
+            heel |= (t >= lo) & (t <= (s.t_heel_off if k < len(sts) - 1 else hi))
+            fore |= (t >= (s.t_flat if k else lo)) & (t <= hi)
+        for name, c in track.contact(t).items():
+            np.testing.assert_array_equal(c, heel if name in track.model.heel_line else fore, err_msg=name)
