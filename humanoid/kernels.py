@@ -114,9 +114,9 @@ def _fk(lr, root, slots, offsets, wr, wp):
         _chain_frame(lr, f, joints, slots, offsets, root_rot, root, wr[f, 1:], wp[f, 1:])
 
 
-@_jit
+@_par
 def _fk_sub(lr, joints, slots, offsets, base_rot, base_pos, wr, wp):
-    for f in range(lr.shape[0]):
+    for f in nb.prange(lr.shape[0]):
         _chain_frame(lr, f, joints, slots, offsets, base_rot, base_pos, wr[f], wp[f])
 
 
