@@ -372,17 +372,18 @@ def _geodesic_table(bases, ends=None, rel=None) -> np.ndarray:
     return table
 
 
-def _evaluate_common(table: np.ndarray, key_times: np.ndarray, t: np.ndarray, squad_mode: bool, out=None, cols=None) -> np.ndarray:
+def _evaluate_common(table: np.ndarray, key_times: np.ndarray, t: np.ndarray, squad_mode: bool, out=None, cols=None,
+                     fill=None) -> np.ndarray:
     """Evaluate per-segment ``table`` (R, S, J) at common times ``t`` (T,) → (T, J, 4)
     contiguous (compiled: :func:`humanoid.kernels.geodesics`), or into the columns ``cols``
-    of a given ``out`` (T, Jout, 4)."""
+    of a given ``out`` (T, Jout, 4), its other columns set to the rows of ``fill`` (Jout, 4)."""
     n_t = t.shape[0]
     if out is None:
         out = np.empty((n_t, table.shape[2], 4))
     if n_t == 0:
         return out
     seg, u, _ = _locate(key_times, t)
-    kernels.geodesics(table, seg[:, None], u[:, None], squad_mode, out, cols, tiny=_TINY)
+    kernels.geodesics(table, seg[:, None], u[:, None], squad_mode, out, cols, tiny=_TINY, fill=fill)
     return out
 
 
@@ -661,10 +662,11 @@ def squad(key_times, key_rots, t, *, clamp: bool = False) -> np.ndarray:
     first = flat[0].copy()
     first[held] = _normalised(flat[:1], lead, "key_rots", np.flatnonzero(held))[:, 0].T
     out = np.empty((tq.shape[0], flat.shape[1], 4))
-    out[:] = first  # the held tracks' rotation on every frame (the moving ones are overwritten)
     moving = np.flatnonzero(~held)
-    if moving.size:
-        _evaluate_common(_squad_table(kt, _normalised(flat, lead, "key_rots", moving)), kt, tq, True, out, moving)
+    if moving.size:  # the held tracks' rotation on every frame, in the same pass
+        _evaluate_common(_squad_table(kt, _normalised(flat, lead, "key_rots", moving)), kt, tq, True, out, moving, fill=first)
+    else:
+        out[:] = first
     return _finish(out, lead, scalar)
 
 

@@ -997,11 +997,14 @@ def _geodesic(table, k, m, s, j, uf):
 
 
 @_par
-def _geodesics(table, seg, u, squad, cols, tiny, out):
+def _geodesics(table, seg, u, squad, cols, tiny, fill, out):
     T, J = seg.shape[0], cols.size
     m = 2 if squad else 1
     per_time, per_table = seg.shape[1] > 1, table.shape[2] > 1
     for f in nb.prange(T):
+        for j in range(fill.shape[0]):  # the row's other columns first (while it is in cache)
+            for c in range(4):
+                out[f, j, c] = fill[j, c]
         for j in range(J):
             jj = j if per_time else 0
             jt = j if per_table else 0
@@ -1024,14 +1027,15 @@ def _geodesics(table, seg, u, squad, cols, tiny, out):
             out[f, c, 0], out[f, c, 1], out[f, c, 2], out[f, c, 3] = aw, ax, ay, az
 
 
-def geodesics(table, seg, u, squad: bool, out, cols=None, *, tiny: float = 1e-300) -> None:
+def geodesics(table, seg, u, squad: bool, out, cols=None, *, tiny: float = 1e-300, fill=None) -> None:
     """Evaluate rotation tracks from per-segment tables (:mod:`humanoid.interp`'s layout,
     ``(9m, S, J)``: ``θ/2`` of ``m`` geodesics, their bases, ``base·(0, n)``; ``J = 1`` for
     tracks whose segments are concatenated along ``S``) at segments ``seg`` with local
     parameters ``u``, each ``(T, 1)`` (every track alike) or ``(T, J)`` (per track): slerp
     (``m = 1``) or squad (``m = 2``: the inner slerp of the two geodesics by ``2u(1 − u)``).
     Track ``j`` goes to ``out[:, cols[j]]`` (``out (T, Jout, 4)`` C-contiguous; ``cols``
-    defaults to ``0..J-1``)."""
+    defaults to ``0..J-1``); with ``fill (Jout, 4)`` every frame's other columns get its rows
+    (in the same pass)."""
     table = _c(table)
     seg = np.ascontiguousarray(seg, dtype=np.int64)
     J = max(table.shape[2], seg.shape[1])
@@ -1039,7 +1043,10 @@ def geodesics(table, seg, u, squad: bool, out, cols=None, *, tiny: float = 1e-30
     if (table.shape[0] != (18 if squad else 9) or not out.flags.c_contiguous or out.dtype != np.float64
             or cols.size != J or np.shape(u) != seg.shape or table.shape[2] not in (1, J) or seg.shape[1] not in (1, J)):
         raise ValueError("geodesics: table (18 | 9, S, 1 | J), seg and u (T, 1 | J), out a C-contiguous float64 (T, Jout, 4) array")
-    _geodesics(table, seg, _c(u), bool(squad), cols, float(tiny), out)
+    fill = np.zeros((0, 4)) if fill is None else _c(fill)
+    if fill.size and fill.shape != (out.shape[1], 4):
+        raise ValueError("geodesics: fill must be (Jout, 4)")
+    _geodesics(table, seg, _c(u), bool(squad), cols, float(tiny), fill, out)
 
 
 @_jit
