@@ -11,7 +11,10 @@ usd-core's UsdSkel schema API takes to write the same samples (slower than Sdf).
 Runs are interleaved (ours, bare, schema, ...) and each writes a new file: on ext4 a rename
 over an existing file forces the new file's data out first (about 6 ms for this one), which
 the atomic writer would pay and a writer deleting first would not. The first run also loads
-the compiled kernels; the best of ``--repeat`` is reported.
+the compiled kernels; the best of ``--repeat`` is reported. Each run's walk is let go before
+the next, as a batch job lets go of the walks it has written (kept, seven clips grow the heap
+by ~100 MB and the later runs' arrays land on fresh pages: page faults of a few ms that
+depend on what the allocator did, not on the pipeline).
 """
 
 from __future__ import annotations
@@ -70,7 +73,8 @@ def main(argv=None) -> int:
             # each run writes a new file, ours and bare alike: writing over an existing file
             # costs a data flush on ext4 (rename over a file forces its blocks out)
             runs.append(pipeline(args.steps, args.fps, os.path.join(work, f"walk{i}.usdc"), args.skin))
-            arrays = bare_arrays(runs[-1]["clip"], args.skin)
+            clip = runs[-1].pop("clip")  # (a batch job drops each walk: holding them all only grows the heap)
+            arrays = bare_arrays(clip, args.skin)
             gc.collect()
             t = time.perf_counter()
             bare_write(os.path.join(work, f"bare{i}.usdc"), arrays)
@@ -81,7 +85,6 @@ def main(argv=None) -> int:
             schema_times.append(time.perf_counter() - t)
         best = min(runs, key=lambda r: r["total"])
         bare = min(bare_times)
-    clip = best["clip"]
     J = clip.skeleton.num_joints
     print(f"walk of {args.steps} steps: {clip.num_frames} frames at {clip.fps:g} fps ({clip.duration:.1f} s), {J} joints, checks {'passed' if best['passed'] else 'FAILED'}")
     print(f"ours, end to end (best of {args.repeat}): {best['total']:.3f} s")
