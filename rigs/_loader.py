@@ -168,7 +168,10 @@ def load_file(path, *, height: float | None = None, mass: float | None = None) -
 
 
 def _is_number(v) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool)
+    return type(v) in _NUMBER or (isinstance(v, (int, float)) and not isinstance(v, bool))
+
+
+_NUMBER = (float, int)  # what JSON numbers load as (checked first: the loader's hot path)
 
 
 def _fail(where: str, field: str, problem: str):
@@ -190,6 +193,14 @@ def _check_keys(obj, where: str, required, optional):
 
 def _vector(obj, key: str, n: int, where: str) -> list[float]:
     v = obj[key]
+    if type(v) is list and len(v) == n and all([type(c) in _NUMBER for c in v]):
+        try:
+            out = [float(c) for c in v]
+        except OverflowError:  # an integer beyond floats: not finite either
+            _fail(where, key, f"expected {n} finite numbers, got {v}")
+        if math.isfinite(sum(out)) or all(math.isfinite(c) for c in out):
+            return out
+        _fail(where, key, f"expected {n} finite numbers, got {v}")
     if not isinstance(v, list) or len(v) != n or not all(_is_number(c) for c in v):
         _fail(where, key, f"expected a list of {n} numbers, got {json.dumps(v)}")
     if not all(math.isfinite(c) for c in v):
@@ -300,22 +311,22 @@ _UNLIMITED = ((-math.inf, math.inf),) * 3
 
 
 def _limits(lim, at: str, to_rad: float) -> np.ndarray:
-    out = np.array(_UNLIMITED)
     if lim is None:
-        return out
+        return np.array(_UNLIMITED)
     if not isinstance(lim, dict):
         _fail(at, "limits", f'expected null or an object {{"x": [min, max], "y": ..., "z": ...}}, got {json.dumps(lim)}')
     _check_keys(lim, f"{at}: limits", _AXES, ())
+    out = list(_UNLIMITED)
     for a, axis in enumerate(_AXES):
         v = lim[axis]
         if v is None:
             continue
-        if not isinstance(v, list) or len(v) != 2 or not all(_is_number(c) for c in v):
+        if not isinstance(v, list) or len(v) != 2 or not (_is_number(v[0]) and _is_number(v[1])):
             _fail(at, f"limits.{axis}", f"expected null or [min, max], got {json.dumps(v)}")
-        if not all(math.isfinite(c) for c in v):
+        if not (math.isfinite(v[0]) and math.isfinite(v[1])):
             _fail(at, f"limits.{axis}", f"expected finite numbers (null for unlimited), got {v}")
-        out[a] = [v[0] * to_rad, v[1] * to_rad]
-    return out
+        out[a] = (v[0] * to_rad, v[1] * to_rad)
+    return np.array(out)
 
 
 # ---------------------------------------------------------------------- writing
