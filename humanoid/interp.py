@@ -379,7 +379,7 @@ def _evaluate_common(table: np.ndarray, key_times: np.ndarray, t: np.ndarray, sq
     of a given ``out`` (T, Jout, 4), its other columns set to the rows of ``fill`` (Jout, 4)."""
     n_t = t.shape[0]
     if out is None:
-        out = np.empty((n_t, table.shape[2], 4))
+        out = kernels.touched((n_t, table.shape[2], 4))
     if n_t == 0:
         return out
     seg, u, _ = _locate(key_times, t)
@@ -661,7 +661,7 @@ def squad(key_times, key_rots, t, *, clamp: bool = False) -> np.ndarray:
         return _finish(_evaluate_common(_squad_table(kt, _normalised(flat, lead, "key_rots")), kt, tq, True), lead, scalar)
     first = flat[0].copy()
     first[held] = _normalised(flat[:1], lead, "key_rots", np.flatnonzero(held))[:, 0].T
-    out = np.empty((tq.shape[0], flat.shape[1], 4))
+    out = kernels.touched((tq.shape[0], flat.shape[1], 4))  # (filled from every core)
     moving = np.flatnonzero(~held)
     if moving.size:  # the held tracks' rotation on every frame, in the same pass
         _evaluate_common(_squad_table(kt, _normalised(flat, lead, "key_rots", moving)), kt, tq, True, out, moving, fill=first)

@@ -40,6 +40,7 @@ __all__ = [
     "polygon_distances",
     "reach_envelope",
     "swing_measures",
+    "touched",
     "unit_quaternions",
     "xyzw_float32",
     "zmp_sums",
@@ -56,6 +57,21 @@ _inline = nb.njit(cache=True, nogil=True, fastmath=False, boundscheck=False, err
 # serial
 _par = nb.njit(cache=True, nogil=True, fastmath=False, boundscheck=False, error_model="numpy", parallel=True)
 _CHUNK = 128
+
+
+def touched(shape, dtype=np.float64) -> np.ndarray:
+    """``np.empty(shape)`` with every memory page already touched, from this thread.
+
+    Parallel kernels write their outputs from several threads; on pages the process has not
+    used yet, those first writes are page faults, and faults from two threads at once ran 3-5x
+    slower here than the same faults taken by one (measured: 7 ms instead of 1.5 for a
+    (3168, 71, 4) array). One write per page beforehand costs ~20 µs where the pages are
+    already mapped and takes the faults on one thread where they are not."""
+    a = np.empty(shape, dtype=dtype)
+    flat = a.reshape(-1)
+    if flat.size:
+        flat[:: max(4096 // a.itemsize, 1)] = 0
+    return a
 
 
 @_inline
@@ -142,8 +158,8 @@ def fk(local_rot: np.ndarray, root: np.ndarray, parents: np.ndarray, offsets: np
     children) and rest offsets from the parent ``(J, 3)``."""
     lr = _c(local_rot)
     N, J = lr.shape[0], lr.shape[1]
-    wr = np.empty((N, J, 4))
-    wp = np.empty((N, J, 3))
+    wr = touched((N, J, 4))
+    wp = touched((N, J, 3))
     slots = np.ascontiguousarray(parents[1:], dtype=np.int64) - 1  # joint j's parent, among joints 1..J-1
     _fk(lr, _c(root), slots, _c(offsets)[1:], wr, wp)
     return wr, wp
@@ -159,8 +175,8 @@ def fk_subtree(local_rot, joints, slots, offsets, base_rot, base_pos):
     slots = np.ascontiguousarray(slots, dtype=np.int64)
     if np.any(slots >= np.arange(joints.size)):
         raise ValueError("fk_subtree: every joint's parent slot must come before it (or be -1)")
-    wr = np.empty((lr.shape[0], joints.size, 4))
-    wp = np.empty((lr.shape[0], joints.size, 3))
+    wr = touched((lr.shape[0], joints.size, 4))
+    wp = touched((lr.shape[0], joints.size, 3))
     _fk_sub(lr, joints, slots, _c(offsets), _c(base_rot), _c(base_pos), wr, wp)
     return wr, wp
 
@@ -169,7 +185,7 @@ def points(world_rot: np.ndarray, world_pos: np.ndarray, joints: np.ndarray, off
     """World positions ``(N, K, 3)`` of points given in joint frames: ``joints (K,)``, ``offsets (K, 3)``."""
     wr, wp = _c(world_rot), _c(world_pos)
     joints = np.ascontiguousarray(joints, dtype=np.int64)
-    out = np.empty((wr.shape[0], joints.size, 3))
+    out = touched((wr.shape[0], joints.size, 3))
     _points(wr, wp, joints, _c(offsets), out)
     return out
 
@@ -769,7 +785,7 @@ def leg_chain(pelvis_rot, pelvis_pos, hip_offset, thigh: float, shank: float, an
     if (np.any(slots >= np.arange(n)) or seg.shape[0] != T or not (0 <= col and col + m <= seg.shape[1]) or not seg.flags.c_contiguous
             or (m and (which.min() < 0 or which.max() >= n))):
         raise ValueError("leg_chain: parents must come first, centres among the n slots, and seg a C-contiguous (T, K >= col + m, 3) array")
-    rots = np.empty((T, n, 4))
+    rots = touched((T, n, 4))
     weight, lo_x, scale = (np.zeros(T), 0.0, 1.0) if clamp is None else (_c(clamp[0]), float(clamp[1]), float(clamp[2]))
     _leg_chain(_c(pelvis_rot), _c(pelvis_pos), _c(hip_offset), float(thigh), float(shank), float(max_reach),
                _c(ankle_pos), _c(foot_rot), _c(toe_rot), weight, lo_x, scale, slots, _c(offsets), _c(rest_rot), _c(com), which,
@@ -963,7 +979,7 @@ def unit_quaternions(q) -> tuple[np.ndarray, float]:
     """``q (T, J, 4)`` divided by its norms (a new array), and the largest ``|norm − 1|``
     (``inf`` if any norm is not finite), in one pass."""
     q = _c(q)
-    out = np.empty_like(q)
+    out = touched(q.shape)
     worst = np.empty(q.shape[0])
     _unit(q, out, worst)
     return out, float(worst.max(initial=0.0))

@@ -390,3 +390,11 @@ def test_reach_envelope_is_the_lowest_hip_height_that_reaches_each_ankle():
     lens = [np.linalg.norm(np.column_stack((root_xz[:, 0], y, root_xz[:, 1])) + hips[s] - ankles[s], axis=-1) for s in range(2)]
     tight = np.minimum(np.abs(lens[0] - d_max[0]), np.abs(lens[1] - d_max[1]))
     assert np.all(tight[np.all([np.sum((root_xz + hips[s][:, [0, 2]] - ankles[s][:, [0, 2]]) ** 2, -1) < d_max[s] ** 2 for s in range(2)], 0)] < 1e-12)
+
+
+def test_touched_arrays_are_writable_empties_of_the_shape_and_type():
+    for shape, dtype in (((3168, 71, 4), np.float64), ((0, 3), np.float64), ((7,), np.float32), ((5, 1000), np.int64)):
+        a = kernels.touched(shape, dtype)
+        assert a.shape == shape and a.dtype == dtype and a.flags.c_contiguous and a.flags.writeable
+        a[...] = 1
+        assert np.all(a == 1)
