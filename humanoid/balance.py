@@ -1854,17 +1854,17 @@ def gait_figures(
     trunk_angle = _from_down(_sag(trunk_down, direction))
     angles = {}
     for s in ("l", "r"):
-        hip, knee, ankle, toe = P[f"{s}_hip"], P[f"{s}_knee"], P[f"{s}_ankle"], P[f"{s}_toe"]
-        thigh, shank = knee - hip, ankle - knee
-        angles[f"{s}_knee"] = np.arctan2(np.linalg.norm(np.cross(thigh, shank), axis=-1), np.sum(thigh * shank, axis=-1))
-        angles[f"{s}_hip"] = _wrap(_from_down(_sag(thigh, direction)) - trunk_angle)
-        foot2, shank2 = _sag(toe - ankle, direction), _sag(knee - ankle, direction)
+        # knee: 180° − the hip–knee–ankle angle; hip: the thigh against the trunk; ankle and toe:
+        # the foot-to-shank and foot-to-toe angles against their rest values (all sagittal
+        # but the knee's), per frame in one compiled pass
         rest_theta = _angle2(_sag(R[f"{s}_toe"] - R[f"{s}_ankle"], rest_dir), _sag(R[f"{s}_knee"] - R[f"{s}_ankle"], rest_dir))
-        angles[f"{s}_ankle"] = _wrap(rest_theta - _angle2(foot2, shank2))
-        if f"{s}_toe_tip" in P:
-            tip = P[f"{s}_toe_tip"]
-            rest_phi = _angle2(_sag(R[f"{s}_toe"] - R[f"{s}_ankle"], rest_dir), _sag(R[f"{s}_toe_tip"] - R[f"{s}_toe"], rest_dir))
-            angles[f"{s}_toe"] = _wrap(_angle2(foot2, _sag(tip - toe, direction)) - rest_phi)
+        tip = P.get(f"{s}_toe_tip")
+        rest_phi = 0.0 if tip is None else _angle2(_sag(R[f"{s}_toe"] - R[f"{s}_ankle"], rest_dir), _sag(R[f"{s}_toe_tip"] - R[f"{s}_toe"], rest_dir))
+        a = kernels.sagittal_leg_angles(P[f"{s}_hip"], P[f"{s}_knee"], P[f"{s}_ankle"], P[f"{s}_toe"], tip, direction,
+                                        trunk_angle, float(rest_theta), float(rest_phi))
+        angles[f"{s}_knee"], angles[f"{s}_hip"], angles[f"{s}_ankle"] = a[:, 0].copy(), a[:, 1].copy(), a[:, 2].copy()
+        if tip is not None:
+            angles[f"{s}_toe"] = a[:, 3].copy()
 
     # events, and which foot is which leg
     ev = _events(skeleton, schedule)

@@ -36,6 +36,7 @@ __all__ = [
     "parabolic_opening",
     "pelvis_curve",
     "points",
+    "sagittal_leg_angles",
     "squad_table",
     "polygon_distances",
     "reach_envelope",
@@ -931,6 +932,46 @@ def foot_track(t, anchor, heading, on, off, flat, heel_off_t, soft, roll_in, rol
                 _c(roll_in), _c(roll_out), _c(np.reshape(lift, (-1, 2))), _c(bumps), _c(ankle_off), _c(heel_off), _c(mtp_off),
                 float(heel_strike_pitch), float(toe_off_pitch), float(step_up), pos, pitch, head, toe, phase, swing)
     return pos, pitch, head, toe, phase, swing
+
+
+# ---------------------------------------------------------------------- gait angles
+@_jit
+def _wrap_pi(a):
+    return (a + np.pi) % (2 * np.pi) - np.pi
+
+
+@_jit
+def _leg_angles(hip, knee, ankle, toe, tip, has_tip, d, trunk, rest_theta, rest_phi, out):
+    for f in range(hip.shape[0]):
+        tx, ty, tz = knee[f, 0] - hip[f, 0], knee[f, 1] - hip[f, 1], knee[f, 2] - hip[f, 2]
+        sx, sy, sz = ankle[f, 0] - knee[f, 0], ankle[f, 1] - knee[f, 1], ankle[f, 2] - knee[f, 2]
+        cx, cy, cz = ty * sz - tz * sy, tz * sx - tx * sz, tx * sy - ty * sx
+        out[f, 0] = np.arctan2(np.sqrt(cx * cx + cy * cy + cz * cz), tx * sx + ty * sy + tz * sz)
+        d0, d1 = d[f, 0], d[f, 1]
+        out[f, 1] = _wrap_pi(np.arctan2(tx * d0 + tz * d1, -ty) - trunk[f])  # the thigh from the trunk
+        fa = (toe[f, 0] - ankle[f, 0]) * d0 + (toe[f, 2] - ankle[f, 2]) * d1, toe[f, 1] - ankle[f, 1]
+        sh = (knee[f, 0] - ankle[f, 0]) * d0 + (knee[f, 2] - ankle[f, 2]) * d1, knee[f, 1] - ankle[f, 1]
+        out[f, 2] = _wrap_pi(rest_theta - np.arctan2(fa[0] * sh[1] - fa[1] * sh[0], fa[0] * sh[0] + fa[1] * sh[1]))
+        if has_tip:
+            tp = (tip[f, 0] - toe[f, 0]) * d0 + (tip[f, 2] - toe[f, 2]) * d1, tip[f, 1] - toe[f, 1]
+            out[f, 3] = _wrap_pi(np.arctan2(fa[0] * tp[1] - fa[1] * tp[0], fa[0] * tp[0] + fa[1] * tp[1]) - rest_phi)
+        else:
+            out[f, 3] = np.nan
+
+
+def sagittal_leg_angles(hip, knee, ankle, toe, tip, direction, trunk, rest_theta: float, rest_phi: float) -> np.ndarray:
+    """Per frame ``(T, 4)`` from the joints' world positions ``(T, 3)`` and the walking
+    direction ``(T, 2)`` (unit, x and z): the knee's flexion (180° − the hip–knee–ankle
+    angle, 3-D), the hip's (the thigh's angle in the sagittal plane from the trunk's
+    ``trunk (T,)``), the ankle's (``rest_theta`` − the foot-to-shank angle) and the toe's
+    (the foot-to-toe angle − ``rest_phi``; NaN without a ``tip``), radians in (−π, π]
+    (:func:`humanoid.balance.gait_figures` defines them)."""
+    T = np.shape(hip)[0]
+    out = np.empty((T, 4))
+    has_tip = tip is not None
+    _leg_angles(_c(hip), _c(knee), _c(ankle), _c(toe), _c(tip) if has_tip else np.zeros((0, 3)), has_tip, _c(direction),
+                _c(trunk), float(rest_theta), float(rest_phi), out)
+    return out
 
 
 # ---------------------------------------------------------------------- contacts

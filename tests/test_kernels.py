@@ -398,3 +398,34 @@ def test_touched_arrays_are_writable_empties_of_the_shape_and_type():
         assert a.shape == shape and a.dtype == dtype and a.flags.c_contiguous and a.flags.writeable
         a[...] = 1
         assert np.all(a == 1)
+
+
+def test_sagittal_leg_angles_are_the_gait_figures_definitions():
+    rng = np.random.default_rng(47)
+    T = 400
+    hip = rng.normal(size=(T, 3)) * 0.05 + [0, 0.9, 0]
+    knee = hip + rng.normal(size=(T, 3)) * 0.1 - [0, 0.42, 0]
+    ankle = knee + rng.normal(size=(T, 3)) * 0.1 - [0, 0.41, 0]
+    toe = ankle + rng.normal(size=(T, 3)) * 0.03 + [0, -0.05, 0.14]
+    tip = toe + rng.normal(size=(T, 3)) * 0.01 + [0, 0, 0.05]
+    a = rng.uniform(-np.pi, np.pi, T)
+    d = np.stack((np.sin(a), np.cos(a)), -1)
+    trunk = rng.normal(size=T) * 0.1
+    got = kernels.sagittal_leg_angles(hip, knee, ankle, toe, tip, d, trunk, 1.2, 0.3)
+
+    def sag(v):
+        return np.stack((v[:, 0] * d[:, 0] + v[:, 2] * d[:, 1], v[:, 1]), -1)
+
+    def ang2(u, v):
+        return np.arctan2(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0], np.sum(u * v, -1))
+
+    def wrap(x):
+        return (x + np.pi) % (2 * np.pi) - np.pi
+
+    thigh, shank = knee - hip, ankle - knee
+    knee_flex = np.arctan2(np.linalg.norm(np.cross(thigh, shank), axis=-1), np.sum(thigh * shank, -1))
+    hip_flex = wrap(np.arctan2(sag(thigh)[:, 0], -sag(thigh)[:, 1]) - trunk)
+    ankle_df = wrap(1.2 - ang2(sag(toe - ankle), sag(knee - ankle)))
+    toe_df = wrap(ang2(sag(toe - ankle), sag(tip - toe)) - 0.3)
+    np.testing.assert_allclose(got, np.stack((knee_flex, hip_flex, ankle_df, toe_df), -1), rtol=0, atol=1e-13)
+    assert np.isnan(kernels.sagittal_leg_angles(hip, knee, ankle, toe, None, d, trunk, 1.2, 0.3)[:, 3]).all()
