@@ -528,23 +528,19 @@ def _foot_yaw(q):
 
 # ---------------------------------------------------------------------- pelvis height
 def _hip_offsets(body: _Body, signals):
-    """Root and pelvis rotations ``(T, 4)`` from the signals, and each hip joint's offset
-    from the root ``(T, 3)``; the same on every pass, so measured once per signals."""
+    """Root and pelvis rotations ``(T, 4)`` from the signals (the root turned to the heading
+    and rolled into turns, the pelvis rotated and tilted with the stride), and each hip
+    joint's offset from the root ``(T, 3)``; the same on every pass, so measured once per
+    signals (one compiled pass: :func:`humanoid.kernels.pelvis_frames`)."""
     if "_hips" not in signals:
-        q_root = quat.mul(_ry(signals["heading"]), _axis_rot(2, signals["roll"]))
-        q_sacro = _sacro_rot(signals, body)
-        out = {}
-        for side in ("left", "right"):
-            out[side] = quat.rotate(q_root, body.sacro_off + quat.rotate(q_sacro, body.hip_off[side]))
-        signals["_hips"] = (q_root, q_sacro, out)
+        opts = signals["opts"]
+        sides = ("left", "right")
+        q_root, q_sacro, hips = kernels.pelvis_frames(
+            signals["heading"], signals["roll"], -opts.pelvis_rotation * signals["s"], opts.pelvis_obliquity * signals["o"],
+            body.sacro_off, np.stack([body.hip_off[s] for s in sides]),
+        )
+        signals["_hips"] = (q_root, q_sacro, dict(zip(sides, hips)))
     return signals["_hips"]
-
-
-def _sacro_rot(signals, body: _Body):
-    opts = signals["opts"]
-    yaw = -opts.pelvis_rotation * signals["s"]
-    obl = opts.pelvis_obliquity * signals["o"]
-    return quat.mul(_ry(yaw), _axis_rot(2, obl))
 
 
 def _root_height(body: _Body, poses, signals, root_xz, fps):

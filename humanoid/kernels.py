@@ -34,6 +34,7 @@ __all__ = [
     "mass_moments",
     "gaussian_weights",
     "parabolic_opening",
+    "pelvis_frames",
     "pelvis_curve",
     "points",
     "sagittal_leg_angles",
@@ -932,6 +933,36 @@ def foot_track(t, anchor, heading, on, off, flat, heel_off_t, soft, roll_in, rol
                 _c(roll_in), _c(roll_out), _c(np.reshape(lift, (-1, 2))), _c(bumps), _c(ankle_off), _c(heel_off), _c(mtp_off),
                 float(heel_strike_pitch), float(toe_off_pitch), float(step_up), pos, pitch, head, toe, phase, swing)
     return pos, pitch, head, toe, phase, swing
+
+
+# ---------------------------------------------------------------------- pelvis
+@_jit
+def _pelvis_frames(heading, roll, yaw, obl, sacro_off, hip_off, q_root, q_sacro, hips):
+    for f in range(heading.size):
+        hw, hy = np.cos(heading[f] / 2), np.sin(heading[f] / 2)
+        rw, rz = np.cos(roll[f] / 2), np.sin(roll[f] / 2)
+        a = _qmul(hw, 0.0, hy, 0.0, rw, 0.0, 0.0, rz)
+        yw, yy = np.cos(yaw[f] / 2), np.sin(yaw[f] / 2)
+        ow, oz = np.cos(obl[f] / 2), np.sin(obl[f] / 2)
+        b = _qmul(yw, 0.0, yy, 0.0, ow, 0.0, 0.0, oz)
+        for c in range(4):
+            q_root[f, c], q_sacro[f, c] = a[c], b[c]
+        for s in range(hip_off.shape[0]):
+            x, y, z = _rotate(b[0], b[1], b[2], b[3], hip_off[s, 0], hip_off[s, 1], hip_off[s, 2])
+            hips[s, f, 0], hips[s, f, 1], hips[s, f, 2] = _rotate(a[0], a[1], a[2], a[3], sacro_off[0] + x, sacro_off[1] + y,
+                                                                  sacro_off[2] + z)
+
+
+def pelvis_frames(heading, roll, yaw, obliquity, sacro_offset, hip_offsets):
+    """Per frame, the root's rotation ``R_y(heading) R_z(roll)`` and the pelvis's
+    ``R_y(yaw) R_z(obliquity)`` ``(T, 4)`` each (angles ``(T,)``), and the hips' offsets from
+    the root ``(S, T, 3)``: ``root · (sacro_offset + pelvis · hip_offsets[s])``."""
+    heading = _c(heading)
+    T = heading.size
+    hip_off = _c(np.reshape(hip_offsets, (-1, 3)))
+    q_root, q_sacro, hips = np.empty((T, 4)), np.empty((T, 4)), np.empty((hip_off.shape[0], T, 3))
+    _pelvis_frames(heading, _c(roll), _c(yaw), _c(obliquity), _c(sacro_offset), hip_off, q_root, q_sacro, hips)
+    return q_root, q_sacro, hips
 
 
 # ---------------------------------------------------------------------- gait angles

@@ -429,3 +429,18 @@ def test_sagittal_leg_angles_are_the_gait_figures_definitions():
     toe_df = wrap(ang2(sag(toe - ankle), sag(tip - toe)) - 0.3)
     np.testing.assert_allclose(got, np.stack((knee_flex, hip_flex, ankle_df, toe_df), -1), rtol=0, atol=1e-13)
     assert np.isnan(kernels.sagittal_leg_angles(hip, knee, ankle, toe, None, d, trunk, 1.2, 0.3)[:, 3]).all()
+
+
+def test_pelvis_frames_compose_heading_roll_yaw_and_obliquity():
+    rng = np.random.default_rng(53)
+    T = 200
+    heading, roll, yaw, obl = (rng.normal(size=T) for _ in range(4))
+    sacro, hips = np.array([0.0, 0.1, 0.01]), np.array([[0.09, -0.07, 0.0], [-0.09, -0.07, 0.0]])
+    q_root, q_sacro, out = kernels.pelvis_frames(heading, roll, yaw, obl, sacro, hips)
+    y, z = [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]
+    want_root = quat.mul(quat.from_axis_angle(y, heading), quat.from_axis_angle(z, roll))
+    want_sacro = quat.mul(quat.from_axis_angle(y, yaw), quat.from_axis_angle(z, obl))
+    np.testing.assert_allclose(q_root, want_root, atol=1e-15)
+    np.testing.assert_allclose(q_sacro, want_sacro, atol=1e-15)
+    for s in range(2):
+        np.testing.assert_allclose(out[s], quat.rotate(want_root, sacro + quat.rotate(want_sacro, hips[s])), atol=1e-15)
