@@ -11,7 +11,9 @@ usd-core's UsdSkel schema API takes to write the same samples (slower than Sdf).
 Runs are interleaved (ours, bare, schema, ...) and each writes a new file: on ext4 a rename
 over an existing file forces the new file's data out first (about 6 ms for this one), which
 the atomic writer would pay and a writer deleting first would not. The first run also loads
-the compiled kernels; the best of ``--repeat`` is reported. Each run's walk is let go before
+the compiled kernels; the best of ``--repeat`` is reported. The files are deleted after each
+round, outside the timings (left, their tens of MB of unwritten pages make the kernel throttle
+every later writer, ours and the peers alike: saves of 10 ms took up to 28). Each run's walk is let go before
 the next, as a batch job lets go of the walks it has written (kept, seven clips grow the heap
 by ~100 MB and the later runs' arrays land on fresh pages: page faults of a few ms that
 depend on what the allocator did, not on the pipeline).
@@ -83,6 +85,8 @@ def main(argv=None) -> int:
             t = time.perf_counter()
             bare_write_schema(os.path.join(work, f"schema{i}.usdc"), arrays)
             schema_times.append(time.perf_counter() - t)
+            for name in (f"walk{i}.usdc", f"bare{i}.usdc", f"schema{i}.usdc"):
+                os.remove(os.path.join(work, name))  # (untimed: tens of MB left dirty throttle later writers)
         best = min(runs, key=lambda r: r["total"])
         bare = min(bare_times)
     J = clip.skeleton.num_joints
