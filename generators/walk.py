@@ -783,8 +783,7 @@ class _LegModel:
         body's own array, which the model hands over (it runs no pass after this)."""
         local, self.upper = self.upper, None
         for side, rots in leg_rots.items():
-            for k, j in enumerate(self.legs[side][0]):  # (a slice per joint: fancy indexing costs 5x)
-                local[:, j] = rots[:, k]
+            kernels.put_columns(local, self.legs[side][0], rots)
         return local
 
 

@@ -37,6 +37,7 @@ __all__ = [
     "pelvis_frames",
     "pelvis_curve",
     "points",
+    "put_columns",
     "sagittal_leg_angles",
     "squad_table",
     "polygon_distances",
@@ -1069,6 +1070,24 @@ def xyzw_float32(q, out) -> None:
     if out.dtype != np.float32 or not out.flags.c_contiguous or np.shape(q) != out.shape or out.ndim != 2 or out.shape[1] != 4:
         raise ValueError("xyzw_float32: q (N, 4) and a C-contiguous float32 out of the same shape")
     _xyzw32(_c(q), out)
+
+
+@_par
+def _put_columns(out, cols, src):
+    for f in nb.prange(out.shape[0]):
+        for k in range(cols.size):
+            for c in range(out.shape[2]):
+                out[f, cols[k], c] = src[f, k, c]
+
+
+def put_columns(out, cols, src) -> None:
+    """``out[:, cols] = src`` for ``out (T, J, C)`` (C-contiguous) and ``src (T, len(cols), C)``,
+    frames on every core."""
+    cols = np.ascontiguousarray(cols, dtype=np.int64)
+    if (not out.flags.c_contiguous or out.dtype != np.float64 or np.shape(src) != (out.shape[0], cols.size, out.shape[2])
+            or (cols.size and (cols.min() < 0 or cols.max() >= out.shape[1]))):
+        raise ValueError("put_columns: out (T, J, C) C-contiguous float64, src (T, len(cols), C), cols in 0..J-1")
+    _put_columns(out, cols, _c(src))
 
 
 # ---------------------------------------------------------------------- rotation tracks

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from humanoid import ik, kernels, quat
 from humanoid.balance import _end_stencils
@@ -444,3 +445,14 @@ def test_pelvis_frames_compose_heading_roll_yaw_and_obliquity():
     np.testing.assert_allclose(q_sacro, want_sacro, atol=1e-15)
     for s in range(2):
         np.testing.assert_allclose(out[s], quat.rotate(want_root, sacro + quat.rotate(want_sacro, hips[s])), atol=1e-15)
+
+
+def test_put_columns_is_fancy_assignment():
+    rng = np.random.default_rng(59)
+    out, src = rng.normal(size=(50, 9, 4)), rng.normal(size=(50, 3, 4))
+    want = out.copy()
+    want[:, [7, 2, 4]] = src
+    kernels.put_columns(out, [7, 2, 4], src)
+    np.testing.assert_array_equal(out, want)
+    with pytest.raises(ValueError, match="put_columns"):
+        kernels.put_columns(out, [9, 0, 1], src)
