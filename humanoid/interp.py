@@ -138,8 +138,10 @@ def _check_keys(keys, n_keys: int, name: str, *, last: int | None = None) -> np.
     if arr.ndim == 0 or arr.shape[0] != n_keys or (last is not None and (arr.ndim < 2 or arr.shape[-1] != last)):
         want = f"(K, ..., {last})" if last is not None else "(K, ...)"
         raise ValueError(f"{name} must have shape {want} with K = {n_keys} keys matching key_times, got shape {arr.shape}")
-    bad = ~np.isfinite(arr)
-    if bad.any():
+    with np.errstate(over="ignore", invalid="ignore"):  # a finite sum says all are finite (no mask needed)
+        ok = arr.size == 0 or bool(np.isfinite(np.add.reduce(arr, axis=None)))
+    bad = None if ok else ~np.isfinite(arr)
+    if bad is not None and bad.any():
         where = tuple(int(i) for i in np.argwhere(bad)[0])
         raise ValueError(f"{name} must be finite; {name}[{', '.join(map(str, where))}] is {float(arr[where])}")
     return arr
