@@ -31,6 +31,7 @@ from humanoid.skeleton import Skeleton
 
 from .com_plan import preview_control, zmp_reference
 from .gait import FootTrack, foot_model
+from .upper_body import upper_body_keys
 
 __all__ = ["WalkOptions", "WalkResult", "generate_walk", "walk_report", "walk_ground"]
 
@@ -677,43 +678,23 @@ def _sole_clearance(body: _Body, side: str, pose, ground, *, heel: bool) -> np.n
 # ---------------------------------------------------------------------- the full-body pose
 def _upper_body(body: _Body, signals, frames) -> np.ndarray:
     """Local rotations ``(F, J, 4)`` at some frames (indices) of everything but the legs (at
-    rest): root and pelvis, spine, arms, fingers and head. They follow from the style signals
-    alone, not from where the pelvis is, so the generator poses them once, at the keys, and
-    re-solves only the legs per pass."""
+    rest): root and pelvis, spine, arms, fingers and head (:mod:`generators.upper_body`).
+    They follow from the style signals alone, not from where the pelvis is, so the generator
+    poses them once, at the keys, and re-solves only the legs per pass."""
     skel = body.skel
-    T = len(frames)
-    J = skel.num_joints
-    local = np.empty((T, J, 4))
-    local[:] = skel.rest_rotation
     q_root, q_sacro, _ = _hip_offsets(body, signals)
-    local[:, 0] = q_root[frames]
-    local[:, body.sacro] = q_sacro[frames]
     opts = signals["opts"]
-    s_, lean_, heading = signals["s"][frames], signals["lean"][frames], signals["heading"][frames]
-    # spine: counter-rotate the thorax against the pelvis, lean forward with speed
-    twist = _ry(opts.spine_counter_rotation * s_ / max(len(body.spine_twist), 1))
-    for j in body.spine_twist:
-        local[:, j] = twist
-    lean = lean_ / max(len(body.lean), 1)
-    for j in body.lean:
-        local[:, j] = quat.mul(_axis_rot(0, lean), local[:, j])
-    # arms: swing opposite to the same-side leg
-    for side, sign in (("left", 1.0), ("right", -1.0)):
-        flex = -sign * opts.arm_swing * s_  # left arm back at left heel strike
-        abd = sign * opts.arm_abduction
-        local[:, body.shoulder[side]] = quat.mul(_axis_rot(0, -flex), _axis_rot(2, np.full(T, abd)))
-        elbow = opts.elbow_flexion + opts.elbow_swing * flex / max(opts.arm_swing, 1e-9)
-        local[:, body.elbow[side]] = _axis_rot(0, -np.maximum(elbow, 0.0))
-        local[:, body.fingers[side]] = _axis_rot(2, -sign * opts.finger_curl)  # one curl for every finger joint
-    # head: level and facing the direction of travel, whatever the trunk does
-    neck_rot = local[:, 0]  # the neck's world rotation: the chain's product (joints at the identity skipped)
     posed = {body.sacro, *body.spine_twist, *body.lean}
     ident = np.array([1.0, 0.0, 0.0, 0.0])
-    for j in skel.chain(int(skel.parents[body.head]))[::-1][1:]:
-        if j in posed or np.any(skel.rest_rotation[j] != ident):
-            neck_rot = quat.mul(neck_rot, local[:, j])
-    local[:, body.head] = quat.mul(quat.conj(neck_rot), _ry(heading))
-    return local
+    neck_chain = [j for j in skel.chain(int(skel.parents[body.head]))[::-1][1:]  # (the neck's world rotation:
+                  if j in posed or np.any(skel.rest_rotation[j] != ident)]       # joints at the identity skipped)
+    joints = dict(sacro=body.sacro, head=body.head, twist=body.spine_twist, lean=body.lean, neck_chain=neck_chain,
+                  shoulder=(body.shoulder["left"], body.shoulder["right"]), elbow=(body.elbow["left"], body.elbow["right"]),
+                  fingers=(body.fingers["left"], body.fingers["right"]))
+    style = {k: getattr(opts, k) for k in ("spine_counter_rotation", "arm_swing", "arm_abduction", "elbow_flexion",
+                                           "elbow_swing", "finger_curl")}
+    return upper_body_keys(skel.rest_rotation, q_root[frames], q_sacro[frames], signals["s"][frames],
+                           signals["lean"][frames], signals["heading"][frames], joints, style)
 
 
 class _LegModel:

@@ -250,3 +250,42 @@ def test_foot_tracks_evaluate_as_their_numpy_definition(rig, case):
             fore |= (t >= (s.t_flat if k else lo)) & (t <= hi)
         for name, c in track.contact(t).items():
             np.testing.assert_array_equal(c, heel if name in track.model.heel_line else fore, err_msg=name)
+
+
+def test_upper_body_keys_are_the_style_rotations(rig):
+    # the compiled posing against the rotations written out with humanoid.quat: root and
+    # pelvis as given, the spine's twist and lean, arms opposite the legs, fingers curled,
+    # the head level and facing the heading (its world rotation is R_y(heading))
+    from generators import upper_body
+    from generators.walk import _Body, WalkOptions as Opts
+    from humanoid import quat
+
+    rng = np.random.default_rng(61)
+    body, opts = _Body(rig), Opts()
+    F = 40
+    q_root = quat.normalize(rng.normal(size=(F, 4)) * [5, 0.2, 1, 0.2])
+    q_sacro = quat.normalize(rng.normal(size=(F, 4)) * [5, 0.2, 1, 0.2])
+    s, lean, heading = rng.uniform(-1.2, 1.2, F), rng.uniform(0, 0.1, F), rng.uniform(-3, 3, F)
+    joints = dict(sacro=body.sacro, head=body.head, twist=body.spine_twist, lean=body.lean,
+                  neck_chain=[j for j in rig.chain(int(rig.parents[body.head]))[::-1][1:]],
+                  shoulder=(body.shoulder["left"], body.shoulder["right"]), elbow=(body.elbow["left"], body.elbow["right"]),
+                  fingers=(body.fingers["left"], body.fingers["right"]))
+    style = {k: getattr(opts, k) for k in ("spine_counter_rotation", "arm_swing", "arm_abduction", "elbow_flexion",
+                                           "elbow_swing", "finger_curl")}
+    got = upper_body.upper_body_keys(rig.rest_rotation, q_root, q_sacro, s, lean, heading, joints, style)
+    x, y, z = np.eye(3)
+    want = np.broadcast_to(rig.rest_rotation, got.shape).copy()
+    want[:, 0], want[:, body.sacro] = q_root, q_sacro
+    for j in body.spine_twist:
+        want[:, j] = quat.from_axis_angle(y, opts.spine_counter_rotation * s / len(body.spine_twist))
+    for j in body.lean:
+        want[:, j] = quat.mul(quat.from_axis_angle(x, lean / len(body.lean)), want[:, j])
+    for side, sign in (("left", 1.0), ("right", -1.0)):
+        flex = -sign * opts.arm_swing * s
+        want[:, body.shoulder[side]] = quat.mul(quat.from_axis_angle(x, -flex), quat.from_axis_angle(z, sign * opts.arm_abduction))
+        elbow = np.maximum(opts.elbow_flexion + opts.elbow_swing * flex / opts.arm_swing, 0.0)
+        want[:, body.elbow[side]] = quat.from_axis_angle(x, -elbow)
+        want[:, body.fingers[side]] = quat.from_axis_angle(z, -sign * opts.finger_curl)
+    np.testing.assert_allclose(np.delete(got, body.head, axis=1), np.delete(want, body.head, axis=1), atol=1e-15)
+    world, _ = rig.fk(got, np.zeros((F, 3)))
+    assert np.max(quat.angle_between(world[:, body.head], quat.from_axis_angle(y, heading))) < 1e-12
