@@ -427,6 +427,14 @@ class Ground:
         return np.where(np.isfinite(best), best, fallback)
 
 
+def _above(ground: Ground, pts: np.ndarray) -> np.ndarray:
+    """Heights ``(...)`` of posed points ``(..., 3)`` above the ground under them (on flat
+    ground one subtraction: the points come from a validated clip, finite)."""
+    if ground.is_flat:
+        return pts[..., 1] - ground.default
+    return pts[..., 1] - ground.height(pts)
+
+
 # ============================================================================ contacts
 
 
@@ -714,7 +722,7 @@ def detect_contacts(
     soles = _sole_sites(skeleton)
     t = _times(clip)
     pos = _posed(skeleton, clip).sites(soles)  # (T, S, 3)
-    h = pos[..., 1] - ground.height(pos)
+    h = _above(ground, pos)
     if t.size > 1:
         vel = np.gradient(pos[..., [0, 2]], t, axis=0)
         speed = np.linalg.norm(vel, axis=-1)
@@ -1045,7 +1053,7 @@ def contact_checks(
     checks: list[Check] = []
 
     # (a) contact height and (b) drift within each contact run (from the run's first frame), per foot
-    habs, drift = kernels.contact_runs(pos, pos[..., 1] - ground.height(pos), c)
+    habs, drift = kernels.contact_runs(pos, _above(ground, pos), c)
     for foot, members in feet.items():
         m = np.array(members)
         if not c[:, m].any():
@@ -1069,7 +1077,7 @@ def contact_checks(
     for first, pts in ((0, world_pos), (skeleton.num_joints, posed.sites(skeleton.sites) if skeleton.sites else None)):
         if pts is None:
             continue
-        h_ = pts[..., 1] - ground.height(pts)
+        h_ = _above(ground, pts)
         f_, k_ = np.unravel_index(int(np.argmin(h_)), h_.shape)
         if lowest is None or h_[f_, k_] < lowest[0]:
             lowest = (float(h_[f_, k_]), f_, first + k_)
@@ -1092,7 +1100,7 @@ def contact_checks(
     if T > 1:
         foot_joints = sorted({skeleton.site(n).joint for n in sites})
         fj = world_pos[:, foot_joints]
-        fh = fj[..., 1] - ground.height(fj)
+        fh = _above(ground, fj)
         low = (fh[:-1] < _SKATE_HEIGHT) & (fh[1:] < _SKATE_HEIGHT)
         step = np.linalg.norm(np.diff(fj[..., [0, 2]], axis=0), axis=-1)
         dt = np.diff(t)[:, None]
@@ -1884,7 +1892,7 @@ def gait_figures(
         )
 
     pos = posed.sites(sites)
-    h = pos[..., 1] - ground.height(pos)
+    h = _above(ground, pos)
     deg = 180.0 / np.pi
     samples: dict[str, list] = {k: [] for k in _NORMS}
     details: dict[str, str] = {}
