@@ -1,15 +1,17 @@
 """Compiled inner loops (numba) for the per-frame, per-joint work that numpy can only do in
 many small passes: forward kinematics, points carried by joints, support hulls and the
-distances to them, the point-mass ZMP's sums, rotation tracks sampled from their segment
-tables (squad, slerp), unit-quaternion checks, and the walk's legs (IK, subtree FK, the
-swing ankle's limit, the swing-lift measures) and pelvis-height smoothing. The heavy
-per-frame loops run on every core.
+distances to them, the point-mass ZMP's sums, squad's segment tables and rotation tracks
+sampled from them (squad, slerp), unit-quaternion checks and the writer's conversion to Gf's
+component order, the gait figures' leg angles, and the walk's foot tracks, pelvis frames,
+legs (IK, subtree FK, the swing ankle's limit, the swing-lift measures) and pelvis height
+(reach envelope and smoothing). The heavy per-frame loops run on every core; their large
+outputs are touched first by the calling thread (:func:`touched`).
 
 Each kernel takes float64 arrays with the frames along the first axis and returns new ones
 (or fills a given one); callers validate (the public entry points are in
 :mod:`humanoid.skeleton`, :mod:`humanoid.interp`, :mod:`humanoid.balance` and the
-generators). Compiled code is cached on disk (``cache=True``): the first run on a machine
-compiles for about 17 s, later ones load in a fraction of a second.
+generators). Compiled code is cached on disk (``cache=True``): the first walk on a machine
+compiles for about 25 s, later runs load the kernels in about a second.
 
 Conventions as everywhere: quaternions (w, x, y, z), active rotations ``v' = q v q⁻¹``.
 """
@@ -25,6 +27,7 @@ __all__ = [
     "fk",
     "fk_subtree",
     "foot_track",
+    "gaussian_weights",
     "geodesics",
     "hull_vertices",
     "hulls",
@@ -32,16 +35,15 @@ __all__ = [
     "leg_chain",
     "mass_centre",
     "mass_moments",
-    "gaussian_weights",
     "parabolic_opening",
-    "pelvis_frames",
     "pelvis_curve",
+    "pelvis_frames",
     "points",
+    "polygon_distances",
     "put_columns",
+    "reach_envelope",
     "sagittal_leg_angles",
     "squad_table",
-    "polygon_distances",
-    "reach_envelope",
     "swing_measures",
     "touched",
     "unit_quaternions",
