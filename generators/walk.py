@@ -20,7 +20,6 @@ The result is a :class:`WalkResult`: the clip, its keys, the planned contact sch
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
@@ -98,20 +97,6 @@ class WalkResult:
 
 
 # ---------------------------------------------------------------------- helpers
-def _ry(a):
-    a = np.asarray(a, dtype=np.float64)
-    z = np.zeros_like(a)
-    return np.stack((np.cos(a / 2), z, np.sin(a / 2), z), -1)
-
-
-def _axis_rot(axis: int, a):
-    a = np.asarray(a, dtype=np.float64)
-    q = np.zeros(a.shape + (4,))
-    q[..., 0] = np.cos(a / 2)
-    q[..., 1 + axis] = np.sin(a / 2)
-    return q
-
-
 def _wrap(a):
     return (a + np.pi) % (2 * np.pi) - np.pi
 
