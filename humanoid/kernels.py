@@ -386,24 +386,27 @@ def _zmp_sums(t, seg, m, g, gh, w0, w1, out):
             out[f, 0], out[f, 1], out[f, 2], out[f, 3], out[f, 4], out[f, 5] = num_x, num_z, den, mx, my, mz
 
 
-@_jit
+@_par
 def _carried_sums(t, root, M, mom, g, gh, w0, w1, out):
     T = root.shape[0]
-    acc = np.empty((1, 3))
     r3 = root.reshape((T, 1, 3))
-    for f in range(T):
-        _accel_row(t, r3, f, w0, w1, acc)
-        ax, ay, az = acc[0, 0], acc[0, 1], acc[0, 2]
-        X, Y, Z = root[f, 0], root[f, 1], root[f, 2]
-        sx, sy, sz, qx, qy, qz, px, pz, rx, rz = mom[f, 0], mom[f, 1], mom[f, 2], mom[f, 3], mom[f, 4], mom[f, 5], mom[f, 6], mom[f, 7], mom[f, 8], mom[f, 9]
-        lift = g + ay
-        h = Y - gh[f]
-        out[f, 0] += lift * (M * X + sx) + X * qy + px - h * (M * ax + qx) - sy * ax - rx
-        out[f, 1] += lift * (M * Z + sz) + Z * qy + pz - h * (M * az + qz) - sy * az - rz
-        out[f, 2] += M * lift + qy
-        out[f, 3] += M * X + sx
-        out[f, 4] += M * Y + sy
-        out[f, 5] += M * Z + sz
+    for c in nb.prange((T + _CHUNK - 1) // _CHUNK):
+        first, last = _chunk(c, T)
+        acc = np.empty((1, 3))
+        for f in range(first, last):
+            _accel_row(t, r3, f, w0, w1, acc)
+            ax, ay, az = acc[0, 0], acc[0, 1], acc[0, 2]
+            X, Y, Z = root[f, 0], root[f, 1], root[f, 2]
+            sx, sy, sz, qx, qy, qz, px, pz, rx, rz = (mom[f, 0], mom[f, 1], mom[f, 2], mom[f, 3], mom[f, 4], mom[f, 5],
+                                                      mom[f, 6], mom[f, 7], mom[f, 8], mom[f, 9])
+            lift = g + ay
+            h = Y - gh[f]
+            out[f, 0] += lift * (M * X + sx) + X * qy + px - h * (M * ax + qx) - sy * ax - rx
+            out[f, 1] += lift * (M * Z + sz) + Z * qy + pz - h * (M * az + qz) - sy * az - rz
+            out[f, 2] += M * lift + qy
+            out[f, 3] += M * X + sx
+            out[f, 4] += M * Y + sy
+            out[f, 5] += M * Z + sz
 
 
 def zmp_sums(t, seg, m, g: float, ground_height, w_first, w_last, *, carried=None) -> np.ndarray:
