@@ -105,11 +105,7 @@ def foot_model(skeleton: Skeleton, side: str) -> FootModel:
     hip, knee, ankle = (skeleton.index(p + n) for n in ("hip", "knee", "talocrural"))
     mtp = skeleton.index(p + "metatarsophalangeal")
     _, world_pos = skeleton.rest_pose()
-    below = np.zeros(skeleton.num_joints, dtype=bool)  # the ankle and every joint under it (parents come first)
-    below[ankle] = True
-    for j in range(ankle + 1, skeleton.num_joints):
-        below[j] = below[skeleton.parents[j]]
-    foot_joints = set(np.flatnonzero(below).tolist())
+    foot_joints = set(skeleton.subtree(ankle).tolist())
     soles = tuple(s for s in skeleton.sites_of("sole") if s.joint in foot_joints)
     if not soles:
         raise ValueError(f"rig {skeleton.name!r} has no sole sites on the {side} foot")

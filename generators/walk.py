@@ -165,11 +165,7 @@ class _Body:
         # pelvis), the slots of hip, knee, ankle and toes, and the pelvis joint
         self.leg_tree = {}
         for side, m in self.feet.items():
-            below = np.zeros(skel.num_joints, dtype=bool)
-            below[m.hip] = True
-            for j in range(m.hip + 1, skel.num_joints):
-                below[j] = below[skel.parents[j]]
-            joints = np.flatnonzero(below)
+            joints = skel.subtree(m.hip)
             slot = {int(j): k for k, j in enumerate(joints)}
             base = int(skel.parents[m.hip])
             slots = np.array([-1 if skel.parents[j] == base else slot[int(skel.parents[j])] for j in joints])

@@ -316,6 +316,15 @@ class Skeleton:
             raise SkeletonError(f"{self.names[stop]!r} is not an ancestor of {self.names[out[0]]!r}")
         return out
 
+    def subtree(self, joint: str | int) -> np.ndarray:
+        """Indices of ``joint`` and every joint below it, in index order (parents first)."""
+        j = self._as_index(joint)
+        below = np.zeros(len(self.names), dtype=bool)
+        below[j] = True
+        for k in range(j + 1, len(self.names)):  # (parents come before their children)
+            below[k] = below[self.parents[k]]
+        return np.flatnonzero(below)
+
     @property
     def joint_paths(self) -> tuple[str, ...]:
         """USD-style relative joint paths, e.g. ``humanoid_root/sacroiliac/l_hip``."""

@@ -42,6 +42,9 @@ def test_from_parent_names_orders_parents_first():
     assert s.joint_paths[s.index("wrist")] == "root/spine/shoulder/elbow/wrist"
     assert [s.names[i] for i in s.chain("wrist")] == ["wrist", "elbow", "shoulder", "spine", "root"]
     assert [s.names[i] for i in s.chain("wrist", to="shoulder")] == ["wrist", "elbow", "shoulder"]
+    # the subtree is every joint whose chain passes through it
+    for j in range(s.num_joints):
+        assert s.subtree(j).tolist() == [k for k in range(s.num_joints) if j in s.chain(k)]
     assert s.bone_lengths[s.index("elbow")] == pytest.approx(0.30)
     assert s.bone_lengths[0] == 0.0
 
