@@ -247,42 +247,10 @@ class FootTrack:
             "roll_out": np.array([s.roll_out for s in st]),
         }
 
-    def _pivot_pose(self, anchor, heading, pivot_off, pitch, pitch_rate):
-        """Ankle position and velocity when the rear foot, pitched toe-up by ``pitch``, pivots about ``pivot_off``
-        (all per sample)."""
-        m = self.model
-        ry = _ry(heading)
-        r = quat.rotate(_rx(-pitch), m.ankle_off - pivot_off)
-        pos = anchor + quat.rotate(ry, pivot_off + r)
-        # ω × r with ω = (−pitch_rate, 0, 0)
-        w = -np.asarray(pitch_rate, dtype=np.float64)
-        vel_local = np.stack((np.zeros_like(w), -w * r[..., 2], w * r[..., 1]), axis=-1)
-        return pos, quat.rotate(ry, vel_local)
-
-    def _heel_strike(self, tb: dict, k, t):
-        """Toe-up pitch and its rate while the foot rolls down about its heel line (per sample)."""
-        d = np.maximum(tb["flat"][k] - tb["on"][k], 1e-9)
-        tau = np.clip((t - tb["on"][k]) / d, 0.0, 1.0)
-        theta = self.heel_strike_pitch * tb["roll_in"][k]
-        return theta * (1 - tau) ** 2, -2 * theta * (1 - tau) / d
-
-    def _heel_off(self, tb: dict, k, t):
-        """Pitch (negative: heel up) and its rate while the rear foot pivots about the ball joint."""
-        d = np.maximum(tb["off"][k] - tb["ho"][k], 1e-9)
-        tau = np.clip((t - tb["ho"][k]) / d, 0.0, 1.0)
-        theta = self.toe_off_pitch * tb["roll_out"][k]
-        # Normally the heel rises from rest and the foot leaves the ground still rolling (at 3/4
-        # of the rate a uniform acceleration would give), so the swing starts moving up and
-        # forward; before a step up the roll comes to rest at toe off, so the foot lifts straight up.
-        soft = tb["soft"][k]
-        pitch = np.where(soft, -theta * tau * tau * (3 - 2 * tau), -theta * (1.5 * tau**2 - 0.5 * tau**3))
-        rate = np.where(soft, -6 * theta * tau * (1 - tau), -theta * (3.0 * tau - 1.5 * tau**2)) / d
-        return pitch, rate
-
     # ------------------------------------------------------------------ evaluation
     def evaluate(self, t) -> FootPose:
         """The foot at times ``t``: one compiled pass over the frames
-        (:func:`humanoid.kernels.foot_track`; :meth:`_evaluate_np` is its numpy definition)."""
+        (:func:`humanoid.kernels.foot_track`; the tests hold its numpy definition)."""
         t = np.atleast_1d(np.asarray(t, dtype=np.float64))
         tb, m = self._table(), self.model
         pos, pitch, heading, toe_pitch, phase, in_swing = kernels.foot_track(
@@ -293,96 +261,6 @@ class FootTrack:
         foot_rot = quat.mul(_ry(heading), _rx(-pitch))
         toe_rot = _rx(pitch - toe_pitch)  # local rotation of the toe joint relative to the rear foot
         return FootPose(pos, foot_rot, toe_rot, pitch, in_swing, phase)
-
-    def _evaluate_np(self, t) -> FootPose:
-        """:meth:`evaluate` in numpy over all frames at once (the definition the kernel is tested against)."""
-        t = np.atleast_1d(np.asarray(t, dtype=np.float64))
-        T = t.size
-        tb = self._table()
-        S = len(self.stances)
-        pos = np.empty((T, 3))
-        pitch = np.zeros(T)
-        heading = np.zeros(T)
-        toe_pitch = np.zeros(T)  # toe segment's own pitch relative to the ground (0 = flat)
-        # stance k covers [on_k, off_k] (the first also everything before, the last everything after);
-        # swing k lies between stance k and stance k + 1
-        k = np.clip(np.searchsorted(tb["on"], t, side="right") - 1, 0, S - 1)
-        in_swing = (t > tb["off"][k]) & (k < S - 1)
-        st = ~in_swing
-        if np.any(st):
-            ks, ts = k[st], t[st]
-            hs = ts < tb["flat"][ks]
-            ho = ts > tb["ho"][ks]
-            p_hs, _ = self._heel_strike(tb, ks, ts)
-            p_ho, _ = self._heel_off(tb, ks, ts)
-            p = np.where(hs, p_hs, np.where(ho, p_ho, 0.0))
-            piv = np.where(ho[:, None], self.model.mtp_off, self.model.heel_off)
-            pos[st], _ = self._pivot_pose(tb["anchor"][ks], tb["heading"][ks], piv, p, np.zeros_like(p))
-            pitch[st] = p
-            heading[st] = tb["heading"][ks]
-            # during heel strike the toes rotate with the foot; during heel off they stay flat
-            toe_pitch[st] = np.where(ho, 0.0, p)
-        phase = np.full(T, np.nan)
-        if np.any(in_swing):
-            pos[in_swing], pitch[in_swing], heading[in_swing], toe_pitch[in_swing], phase[in_swing] = self._swing(tb, k[in_swing], t[in_swing])
-        foot_rot = quat.mul(_ry(heading), _rx(-pitch))
-        toe_rot = _rx(pitch - toe_pitch)  # local rotation of the toe joint relative to the rear foot
-        return FootPose(pos, foot_rot, toe_rot, pitch, in_swing, phase)
-
-    def _swing(self, tb: dict, k, t):
-        """The swings after stances ``k`` at times ``t`` (per sample)."""
-        a, b = k, k + 1
-        t_off, t_on = tb["off"][a], tb["on"][b]
-        T_sw = (t_on - t_off)[:, None]
-        tau = (t - t_off) / T_sw[:, 0]
-        p0, r0 = self._heel_off(tb, a, t_off)
-        p1, r1 = self._heel_strike(tb, b, t_on)
-        m = self.model
-        P0, V0 = self._pivot_pose(tb["anchor"][a], tb["heading"][a], m.mtp_off, p0, r0)
-        P1, V1 = self._pivot_pose(tb["anchor"][b], tb["heading"][b], m.heel_off, p1, r1)
-        # quintic Hermite: end positions and velocities matched, zero end accelerations, so the
-        # swing leg's jerk (and the ZMP's) stays bounded at toe off and heel strike
-        u = tau[:, None]
-        u3, u4, u5 = u**3, u**4, u**5
-        h0 = 1 - 10 * u3 + 15 * u4 - 6 * u5
-        h1 = u - 6 * u3 + 8 * u4 - 3 * u5
-        h4 = -4 * u3 + 7 * u4 - 3 * u5
-        h5 = 10 * u3 - 15 * u4 + 6 * u5
-        pos = h0 * P0 + h1 * T_sw * V0 + h4 * T_sw * V1 + h5 * P1
-        rise = P1[:, 1] - P0[:, 1]
-        up = rise > _STEP_UP
-        if np.any(up):
-            # a step up: the foot rises first and moves forward after, over the nosing
-            th = np.clip((tau - 0.2) / 0.8, 0, 1)
-            sh = 10 * th**3 - 15 * th**4 + 6 * th**5
-            pos[:, [0, 2]] += np.where(up[:, None], (P1 - P0)[:, [0, 2]] * (sh[:, None] - h5), 0.0)
-        stair = np.abs(rise) > _STEP_UP
-        if np.any(stair):
-            # stairs: climb early (done by 70 % of the swing) so the toes clear the nosing ahead;
-            # going down, stay up until the foot is over the edge (30 %). The height's warped
-            # smoothstep has zero slope at both ends, so the end velocities are untouched.
-            tv = np.where(up, np.clip(tau / 0.7, 0, 1), np.clip((tau - 0.3) / 0.7, 0, 1))
-            sv = 10 * tv**3 - 15 * tv**4 + 6 * tv**5
-            pos[:, 1] += np.where(stair, rise * (sv - h5[:, 0]), 0.0)
-        pos[:, 1] += np.sum(self.lift[a].T * lift_bumps(tau), axis=0)
-        # pitch: Hermite through (0: toe-off pitch, its rate) → (0.5: level) → (1: heel-strike pitch, its rate)
-        # (before a step up the foot keeps its toe-off pitch until it has risen, so the toes
-        # do not swing forward into the riser; the roll there ends at rest, so no rate is lost)
-        soft = tb["soft"][a]
-        tp = np.where(soft, np.clip((tau - 0.2) / 0.8, 0, 1), tau)
-        scale = np.where(soft, 0.8, 1.0) * T_sw[:, 0]
-        pitch = _pitch_profile(tp, p0, r0 * scale, p1, r1 * scale)
-        dh = (tb["heading"][b] - tb["heading"][a] + np.pi) % (2 * np.pi) - np.pi
-        heading = tb["heading"][a] + dh * _smoothstep(tau)
-        # the toes, bent at toe off, straighten in the first 30 % of the swing ...
-        bend = p0 * (1 - _smoothstep(np.clip(tau / 0.3, 0, 1)))
-        # ... but never point down while the foot is still pitched heel-up: the toes stay level
-        # (a smooth max(·, 0)) until the foot itself levels out by mid-swing
-        x = pitch - bend
-        eps = 0.03
-        lift_toes = eps * (np.logaddexp(0.0, -x / eps) - np.log(2.0))
-        w = 1.0 - _smoothstep(np.clip((tau - 0.3) / 0.3, 0, 1))
-        return pos, pitch, heading, x + w * lift_toes, tau
 
     # ------------------------------------------------------------------ contacts
     def contact(self, t) -> dict[str, np.ndarray]:
@@ -406,21 +284,3 @@ def _within(t, lo, hi) -> np.ndarray:
     disjoint: a foot's stances follow each other)."""
     k = np.searchsorted(lo, t, side="right") - 1
     return (k >= 0) & (t <= hi[np.maximum(k, 0)])
-
-
-def _smoothstep(x):
-    return x * x * (3 - 2 * x)
-
-
-def _pitch_profile(tau, p0, m0, p1, m1):
-    """Piecewise cubic Hermite in τ through (0, p0, slope m0), (0.5, 0, slope (p1 − p0)), (1, p1, slope m1),
-    per sample (every argument broadcasts against ``tau``)."""
-    mid_slope = p1 - p0
-    first = tau <= 0.5
-    a = np.where(first, p0, 0.0)
-    b = np.where(first, 0.0, p1)
-    ma = np.where(first, m0, mid_slope)
-    mb = np.where(first, mid_slope, m1)
-    d = 0.5
-    u = np.where(first, tau, tau - 0.5) / d
-    return (2 * u**3 - 3 * u**2 + 1) * a + (u**3 - 2 * u**2 + u) * d * ma + (-2 * u**3 + 3 * u**2) * b + (u**3 - u**2) * d * mb

@@ -838,6 +838,9 @@ def _heel_off_at(ho, off, roll_out, soft, pitch0, k, t):
     d = max(off[k] - ho[k], 1e-9)
     tau = _clip01((t - ho[k]) / d)
     theta = pitch0 * roll_out[k]
+    # the heel rises from rest and the foot leaves the ground still rolling (at 3/4 of a
+    # uniform acceleration's rate), so the swing starts up and forward; before a step up
+    # ("soft") the roll comes to rest at toe off and the foot lifts straight up
     if soft[k]:
         return -theta * tau * tau * (3 - 2 * tau), -6 * theta * tau * (1 - tau) / d
     return -theta * (1.5 * tau**2 - 0.5 * tau**3), -theta * (3.0 * tau - 1.5 * tau**2) / d
@@ -873,7 +876,7 @@ def _foot_track(t, anchor, heading, on, off, flat, ho, soft, roll_in, roll_out, 
             x, y, z, _, _, _ = _pivot(anchor[k, 0], anchor[k, 1], anchor[k, 2], heading[k], piv[0], piv[1], piv[2], ankle_off, p, 0.0)
             pos[f, 0], pos[f, 1], pos[f, 2] = x, y, z
             pitch_out[f], head_out[f] = p, heading[k]
-            toe_out[f] = 0.0 if tf > ho[k] else p
+            toe_out[f] = 0.0 if tf > ho[k] else p  # the toes turn with the foot at heel strike, stay flat at heel off
             continue
         a, b = k, k + 1  # the swing between stances a and b
         swing[f] = True
@@ -885,6 +888,8 @@ def _foot_track(t, anchor, heading, on, off, flat, ho, soft, roll_in, roll_out, 
         p1, r1 = _heel_strike_at(on, flat, roll_in, hs_pitch, b, t_on)
         P0x, P0y, P0z, V0x, V0y, V0z = _pivot(anchor[a, 0], anchor[a, 1], anchor[a, 2], heading[a], mtp_off[0], mtp_off[1], mtp_off[2], ankle_off, p0, r0)
         P1x, P1y, P1z, V1x, V1y, V1z = _pivot(anchor[b, 0], anchor[b, 1], anchor[b, 2], heading[b], heel_off[0], heel_off[1], heel_off[2], ankle_off, p1, r1)
+        # quintic Hermite: end positions and velocities matched, zero end accelerations, so the
+        # swing leg's jerk (and the ZMP's) stays bounded at toe off and heel strike
         u3, u4, u5 = tau**3, tau**4, tau**5
         h0 = 1 - 10 * u3 + 15 * u4 - 6 * u5
         h1 = tau - 6 * u3 + 8 * u4 - 3 * u5
@@ -899,16 +904,21 @@ def _foot_track(t, anchor, heading, on, off, flat, ho, soft, roll_in, roll_out, 
             sh = _smooth5(_clip01((tau - 0.2) / 0.8))
             x += (P1x - P0x) * (sh - h5)
             z += (P1z - P0z) * (sh - h5)
-        if abs(rise) > step_up:  # stairs: climb early, or stay up until over the edge
+        if abs(rise) > step_up:  # stairs: up, climb by 70 % of the swing (the toes clear the nosing);
+            # down, stay up until the foot is over the edge (30 %); zero end slopes keep the velocities
             tv = _clip01(tau / 0.7) if up else _clip01((tau - 0.3) / 0.7)
             y += rise * (_smooth5(tv) - h5)
         y += lift[a, 0] * bumps[0] * tau ** 3 * (1 - tau) ** 7 + lift[a, 1] * bumps[1] * tau ** 5 * (1 - tau) ** 4
         pos[f, 0], pos[f, 1], pos[f, 2] = x, y, z
+        # pitch: toe-off pitch and rate → level at mid-swing → heel-strike pitch and rate (before a
+        # step up the foot keeps its toe-off pitch until it has risen: the toes miss the riser)
         tp = _clip01((tau - 0.2) / 0.8) if soft[a] else tau
         scale = (0.8 if soft[a] else 1.0) * T_sw
         pt = _pitch_profile(tp, p0, r0 * scale, p1, r1 * scale)
         dh = (heading[b] - heading[a] + np.pi) % (2 * np.pi) - np.pi
         head_out[f] = heading[a] + dh * (tau * tau * (3 - 2 * tau))
+        # the toes, bent at toe off, straighten in the first 30 % of the swing, but never point down
+        # while the foot is still heel-up (a smooth max(·, 0), until the foot levels by mid-swing)
         c = _clip01(tau / 0.3)
         bend = p0 * (1 - c * c * (3 - 2 * c))
         xx = pt - bend
@@ -923,7 +933,7 @@ def _foot_track(t, anchor, heading, on, off, flat, ho, soft, roll_in, roll_out, 
 
 def foot_track(t, anchor, heading, on, off, flat, heel_off_t, soft, roll_in, roll_out, lift, bumps, ankle_off, heel_off,
                mtp_off, heel_strike_pitch: float, toe_off_pitch: float, step_up: float):
-    """A foot track (:class:`generators.gait.FootTrack`, whose numpy evaluation defines it)
+    """A foot track (:class:`generators.gait.FootTrack`; the tests hold its numpy definition)
     at times ``t (T,)``, from its ``S`` stances as arrays (``anchor (S, 3)``, ``heading``,
     ``on``, ``off``, ``flat``, ``heel_off_t``, ``soft``, ``roll_in``, ``roll_out``, each
     ``(S,)``), swing lifts ``(S-1, 2)`` with the bumps' normalisers ``bumps (2,)``, and the

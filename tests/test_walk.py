@@ -235,7 +235,7 @@ def test_foot_tracks_evaluate_as_their_numpy_definition(rig, case):
     for side, track in result.tracks.items():
         assert np.any(track.lift != 0.0)
         t = np.linspace(track.stances[0].t_on - 0.5, track.stances[-1].t_off + 0.5, 4001)
-        got, want = track.evaluate(t), track._evaluate_np(t)
+        got, want = track.evaluate(t), _foot_pose_by_definition(track, t)
         assert np.array_equal(got.in_swing, want.in_swing) and np.any(got.in_swing) and not np.all(got.in_swing)
         assert np.array_equal(np.isnan(got.swing_phase), np.isnan(want.swing_phase))
         np.testing.assert_allclose(got.swing_phase[got.in_swing], want.swing_phase[got.in_swing], rtol=0, atol=1e-13)
@@ -289,3 +289,90 @@ def test_upper_body_keys_are_the_style_rotations(rig):
     np.testing.assert_allclose(np.delete(got, body.head, axis=1), np.delete(want, body.head, axis=1), atol=1e-15)
     world, _ = rig.fk(got, np.zeros((F, 3)))
     assert np.max(quat.angle_between(world[:, body.head], quat.from_axis_angle(y, heading))) < 1e-12
+
+
+# ---------------------------------------------------------------------------
+# the foot tracks' motion written out in numpy over all frames: the definition the compiled
+# evaluation (kernels.foot_track) is held to
+# ---------------------------------------------------------------------------
+
+
+def _foot_pose_by_definition(track, t):
+    from generators.gait import _STEP_UP, FootPose, _rx, _ry, lift_bumps
+    from humanoid import quat
+
+    m, tb = track.model, track._table()
+
+    def smoothstep(x):
+        return x * x * (3 - 2 * x)
+
+    def pivot_pose(anchor, heading, pivot_off, pitch, pitch_rate):
+        # ankle position and velocity of the rear foot pitched toe-up by `pitch`, pivoting about `pivot_off`
+        ry = _ry(heading)
+        r = quat.rotate(_rx(-pitch), m.ankle_off - pivot_off)
+        w = -np.asarray(pitch_rate, dtype=np.float64)  # ω × r with ω = (−rate, 0, 0)
+        return anchor + quat.rotate(ry, pivot_off + r), quat.rotate(ry, np.stack((np.zeros_like(w), -w * r[..., 2], w * r[..., 1]), -1))
+
+    def heel_strike(k, t):  # toe-up pitch and rate while the foot rolls down about its heel line
+        d = np.maximum(tb["flat"][k] - tb["on"][k], 1e-9)
+        tau = np.clip((t - tb["on"][k]) / d, 0.0, 1.0)
+        theta = track.heel_strike_pitch * tb["roll_in"][k]
+        return theta * (1 - tau) ** 2, -2 * theta * (1 - tau) / d
+
+    def heel_off(k, t):  # heel-up pitch and rate about the ball joint; at rest at toe off before a step up
+        d = np.maximum(tb["off"][k] - tb["ho"][k], 1e-9)
+        tau = np.clip((t - tb["ho"][k]) / d, 0.0, 1.0)
+        theta = track.toe_off_pitch * tb["roll_out"][k]
+        soft = tb["soft"][k]
+        pitch = np.where(soft, -theta * tau * tau * (3 - 2 * tau), -theta * (1.5 * tau**2 - 0.5 * tau**3))
+        return pitch, np.where(soft, -6 * theta * tau * (1 - tau), -theta * (3.0 * tau - 1.5 * tau**2)) / d
+
+    def pitch_profile(tau, p0, m0, p1, m1):  # cubic Hermite pieces through (0, p0, m0), (0.5, 0, p1 − p0), (1, p1, m1)
+        first = tau <= 0.5
+        a, b = np.where(first, p0, 0.0), np.where(first, 0.0, p1)
+        ma, mb = np.where(first, m0, p1 - p0), np.where(first, p1 - p0, m1)
+        u = np.where(first, tau, tau - 0.5) / 0.5
+        return (2 * u**3 - 3 * u**2 + 1) * a + (u**3 - 2 * u**2 + u) * 0.5 * ma + (-2 * u**3 + 3 * u**2) * b + (u**3 - u**2) * 0.5 * mb
+
+    def swing(k, t):
+        a, b = k, k + 1
+        t_off, t_on = tb["off"][a], tb["on"][b]
+        T_sw = (t_on - t_off)[:, None]
+        tau = (t - t_off) / T_sw[:, 0]
+        p0, r0 = heel_off(a, t_off)
+        p1, r1 = heel_strike(b, t_on)
+        P0, V0 = pivot_pose(tb["anchor"][a], tb["heading"][a], m.mtp_off, p0, r0)
+        P1, V1 = pivot_pose(tb["anchor"][b], tb["heading"][b], m.heel_off, p1, r1)
+        u = tau[:, None]  # quintic Hermite: end positions and velocities, zero end accelerations
+        h0, h1 = 1 - 10 * u**3 + 15 * u**4 - 6 * u**5, u - 6 * u**3 + 8 * u**4 - 3 * u**5
+        h4, h5 = -4 * u**3 + 7 * u**4 - 3 * u**5, 10 * u**3 - 15 * u**4 + 6 * u**5
+        pos = h0 * P0 + h1 * T_sw * V0 + h4 * T_sw * V1 + h5 * P1
+        rise = P1[:, 1] - P0[:, 1]
+        up = rise > _STEP_UP
+        th = np.clip((tau - 0.2) / 0.8, 0, 1)  # a step up: rise first, forward after
+        pos[:, [0, 2]] += np.where(up[:, None], (P1 - P0)[:, [0, 2]] * ((10 * th**3 - 15 * th**4 + 6 * th**5)[:, None] - h5), 0.0)
+        tv = np.where(up, np.clip(tau / 0.7, 0, 1), np.clip((tau - 0.3) / 0.7, 0, 1))  # stairs: climb early, descend late
+        pos[:, 1] += np.where(np.abs(rise) > _STEP_UP, rise * (10 * tv**3 - 15 * tv**4 + 6 * tv**5 - h5[:, 0]), 0.0)
+        pos[:, 1] += np.sum(track.lift[a].T * lift_bumps(tau), axis=0)
+        soft = tb["soft"][a]
+        tp = np.where(soft, np.clip((tau - 0.2) / 0.8, 0, 1), tau)
+        scale = np.where(soft, 0.8, 1.0) * T_sw[:, 0]
+        pitch = pitch_profile(tp, p0, r0 * scale, p1, r1 * scale)
+        dh = (tb["heading"][b] - tb["heading"][a] + np.pi) % (2 * np.pi) - np.pi
+        heading = tb["heading"][a] + dh * smoothstep(tau)
+        x = pitch - p0 * (1 - smoothstep(np.clip(tau / 0.3, 0, 1)))  # the toes straighten early in the swing ...
+        lift_toes = 0.03 * (np.logaddexp(0.0, -x / 0.03) - np.log(2.0))  # ... never pointing down while heel-up
+        return pos, pitch, heading, x + (1.0 - smoothstep(np.clip((tau - 0.3) / 0.3, 0, 1))) * lift_toes, tau
+
+    T, S = t.size, len(track.stances)
+    pos, pitch, heading, toe_pitch, phase = np.empty((T, 3)), np.zeros(T), np.zeros(T), np.zeros(T), np.full(T, np.nan)
+    k = np.clip(np.searchsorted(tb["on"], t, side="right") - 1, 0, S - 1)  # stance k, or the swing after it
+    in_swing = (t > tb["off"][k]) & (k < S - 1)
+    st = ~in_swing
+    ks, ts = k[st], t[st]
+    hs, ho = ts < tb["flat"][ks], ts > tb["ho"][ks]
+    p = np.where(hs, heel_strike(ks, ts)[0], np.where(ho, heel_off(ks, ts)[0], 0.0))
+    pos[st] = pivot_pose(tb["anchor"][ks], tb["heading"][ks], np.where(ho[:, None], m.mtp_off, m.heel_off), p, np.zeros_like(p))[0]
+    pitch[st], heading[st], toe_pitch[st] = p, tb["heading"][ks], np.where(ho, 0.0, p)  # toes flat during heel off
+    pos[in_swing], pitch[in_swing], heading[in_swing], toe_pitch[in_swing], phase[in_swing] = swing(k[in_swing], t[in_swing])
+    return FootPose(pos, quat.mul(_ry(heading), _rx(-pitch)), _rx(pitch - toe_pitch), pitch, in_swing, phase)
