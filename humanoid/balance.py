@@ -63,7 +63,7 @@ from typing import TYPE_CHECKING, Mapping, Sequence
 import numpy as np
 
 from . import kernels
-from .errors import HumanoidError, SkeletonError, UnknownJointError
+from .errors import HumanoidError, UnknownJointError
 from .skeleton import Site, Skeleton
 
 if TYPE_CHECKING:  # the clip is only duck-typed here (times, root_translation, local_rot)
@@ -590,19 +590,19 @@ class _Posed:
 
     @property
     def com(self) -> np.ndarray:
-        if self.skeleton.total_mass <= 0:
-            raise SkeletonError(f"skeleton {self.skeleton.name!r} has no segment masses; cannot compute a centre of mass")
-        seg, m = self.weighing
-        return self._get("com", lambda: kernels.mass_centre(seg, m))
+        return self._get("com", lambda: self.skeleton.mass_centre(self.weighing[0], self._weighing_joints))
 
     @property
     def weighing(self) -> tuple[np.ndarray, np.ndarray]:
         """The centres ``(T, Jm, 3)`` and masses ``(Jm,)`` of the segments that have mass (a
         rig's massless joints, fingers and toes, add nothing to the CoM or the ZMP)."""
-        m = np.asarray(self.skeleton.mass, dtype=np.float64)
-        joints = np.flatnonzero(m > 0)
+        joints = self._weighing_joints
         seg = self._get("seg", lambda: self.skeleton.to_world(*self.world, joints, self.skeleton.com[joints]))
-        return seg, m[joints]
+        return seg, self.skeleton.mass[joints]
+
+    @property
+    def _weighing_joints(self) -> np.ndarray:
+        return np.flatnonzero(np.asarray(self.skeleton.mass) > 0)
 
     def sites(self, sites) -> np.ndarray:
         names = tuple(x if isinstance(x, str) else x.name for x in sites)

@@ -449,16 +449,18 @@ class Skeleton:
         """Whole-body centre of mass ``(..., 3)`` from the segment masses."""
         return self.mass_centre(self.segment_com_positions(world_rot, world_pos))
 
-    def mass_centre(self, segment_coms) -> np.ndarray:
+    def mass_centre(self, segment_coms, joints=None) -> np.ndarray:
         """Whole-body centre of mass ``(..., 3)`` from segment centres ``(..., J, 3)``
-        (:meth:`segment_com_positions`)."""
+        (:meth:`segment_com_positions`), or from those of ``joints`` only ``(..., n, 3)``
+        (the others must weigh nothing for that to be the body's)."""
         if self.mass.sum() <= 0:
             raise SkeletonError(f"skeleton {self.name!r} has no segment masses; cannot compute a centre of mass")
         seg = np.asarray(segment_coms, dtype=np.float64)
-        J = self.num_joints
-        if seg.ndim < 2 or seg.shape[-2:] != (J, 3):
-            raise ValueError(f"segment centres must have shape (..., {J}, 3), got {seg.shape}")
-        return kernels.mass_centre(seg.reshape(-1, J, 3), self.mass).reshape(seg.shape[:-2] + (3,))
+        m = self.mass if joints is None else self.mass[np.asarray(joints, dtype=np.int64)]
+        n = m.size
+        if seg.ndim < 2 or seg.shape[-2:] != (n, 3):
+            raise ValueError(f"segment centres must have shape (..., {n}, 3), got {seg.shape}")
+        return kernels.mass_centre(seg.reshape(-1, n, 3), m).reshape(seg.shape[:-2] + (3,))
 
     def limit_excess(self, local_rot) -> np.ndarray:
         """By how much each joint exceeds its limits, ``(..., J, 3)`` radians (0 where within).

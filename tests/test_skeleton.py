@@ -93,6 +93,13 @@ def test_center_of_mass_by_hand():
     den = sum(m for _, _, m in seg.values())
     np.testing.assert_allclose(s.center_of_mass(wr, wp), num / den, atol=1e-12)
     np.testing.assert_allclose(s.site_positions(wr, wp, ["fingertip"])[0], [0.2, 0.85, 0.0], atol=1e-12)
+    # from some segments only: their masses' centre
+    some = s.indices(["spine", "wrist"])
+    centres = s.segment_com_positions(wr, wp)[some]
+    want = (30.0 * centres[0] + 0.5 * centres[1]) / 30.5
+    np.testing.assert_allclose(s.mass_centre(centres, some), want, atol=1e-12)
+    with pytest.raises(ValueError, match=r"\(\.\.\., 2, 3\)"):
+        s.mass_centre(centres[:1], some)
 
 
 def test_bind_matrices_are_rest_fk():
