@@ -530,12 +530,10 @@ def _root_height(body: _Body, poses, signals, root_xz, fps):
     # every foot target must be reachable, the swing leg's too: a trailing swing leg that
     # straightens would whip the knee (near straight, 1 mm of reach is ~5° of knee)
     sides = tuple(poses)
-    key = ("_hip_stack", sides)  # (the hips' offsets stacked once per signals)
-    if key not in signals:
-        signals[key] = np.stack([hip_off[s] for s in sides])
     d_max = [np.sqrt(m.thigh * m.thigh + m.shank * m.shank + 2 * m.thigh * m.shank * np.cos(signals["opts"].min_knee_flexion))
              for m in (body.feet[s] for s in sides)]
-    env = kernels.reach_envelope(root_xz, signals[key], np.stack([poses[s].ankle_pos for s in sides]), d_max, 0.002)
+    env = kernels.reach_envelope(root_xz, np.stack([hip_off[s] for s in sides]), np.stack([poses[s].ankle_pos for s in sides]),
+                                 d_max, 0.002)
     # a smooth curve under the envelope: the highest one made of downward parabolas of the
     # pelvis's largest vertical deceleration (a morphological opening: it rides the envelope
     # wherever that bends less, as over each stance leg, and rounds off its narrow peaks),
