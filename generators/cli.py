@@ -166,23 +166,24 @@ def _write_text_atomic(path: str, text: str) -> None:
 
 # ---------------------------------------------------------------------- files
 def _convert(args) -> int:
-    from humanoid.files import read_clip, write_clip
+    from humanoid.files import WRITERS, extension, read_clip, write_clip
 
+    extension(args.output, WRITERS, "write it")
     outs = _outputs([args.input], ("the output", args.output))
     clip = read_clip(args.input, units=args.units)
-    guess = clip.skeleton.meta.get("bvh_units_guess")
-    if guess:
-        print(f"humanoid: note: {args.input}: {guess}", file=sys.stderr)
     with outs.writing() as tmp:
         write_clip(tmp[args.output], clip)
+    guess = clip.skeleton.meta.get("bvh_units_guess")
+    if guess:  # (after the work: a failure is the one line)
+        print(f"humanoid: note: {args.input}: {guess}", file=sys.stderr)
     print(f"{args.input} -> {args.output}: {clip.skeleton.num_joints} joints, {clip.num_frames} frames at {clip.fps:g} fps")
     return 0
 
 
 def _info(args) -> int:
-    from humanoid.files import read_clip
+    from humanoid.files import extension, read_clip
 
-    if args.file.lower().endswith(".bvh"):
+    if extension(args.file) == ".bvh":
         clip = read_clip(args.file, units=args.units)
         info = {"path": args.file, "format": "bvh", "joints": clip.skeleton.num_joints, "frames": clip.num_frames,
                 "fps": clip.fps, "duration_s": clip.duration, "up_axis": "Y", "units": clip.skeleton.meta.get("bvh_units")}
@@ -237,8 +238,9 @@ def _size_arg(text: str) -> tuple[int, int]:
         raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT in pixels (e.g. 640x480), got {text!r}") from None
 
 
-def _surveyed(args, *, strict: bool = True):
-    """Read the file with --names / --units / --frames and measure it (humanoid.survey)."""
+def _surveyed(args, *, strict: bool = True, check=None):
+    """Read the file with --names / --units / --frames and measure it (humanoid.survey); ``check``
+    sees the clip first (what depends on it is checked before the work)."""
     from humanoid.files import read_clip
     from humanoid.survey import read_name_map, survey
 
@@ -251,6 +253,8 @@ def _surveyed(args, *, strict: bool = True):
             clip = clip[args.frames]
         except IndexError:
             raise ValueError(f"--frames: no frames selected from the {clip.num_frames} frames of {args.file}") from None
+    if check is not None:
+        check(clip)
     return clip, survey(clip, names or None, body_mass=args.mass, strict=strict)
 
 
@@ -294,9 +298,11 @@ def _preview(args) -> int:
 
     render.check_output(args.output)
     _outputs([args.file, args.names], ("-o", args.output))  # (checked; render writes it atomically itself)
-    _, sv = _surveyed(args, strict=False)  # without feet: the motion alone, no overlays to draw
-    body = render.body_for(args.file, sv.clip, "skeleton" if args.skeleton else args.body)
     frames = None if args.frame is None else [args.frame]
+    # (the frames, size and rate checked before the survey: a bad request fails at once)
+    planned = lambda clip: render.plan(clip, args.output, frames=frames, size=args.size, fps=args.fps)  # noqa: E731
+    _, sv = _surveyed(args, strict=False, check=planned)  # without feet: the motion alone, no overlays to draw
+    body = render.body_for(args.file, sv.clip, "skeleton" if args.skeleton else args.body)
     angle = lambda deg: None if deg is None else math.radians(deg)  # noqa: E731
     out = render.render(sv, args.output, frames=frames, size=args.size, fps=args.fps, body=body,
                         overlays=not args.no_overlays, progress=_FrameBar(not args.quiet), view=args.view,
@@ -423,8 +429,19 @@ def _one_line(exc: BaseException) -> str:
     return text if len(text) <= 1000 else text[:1000] + f"… ({len(text)} characters)"
 
 
-def _warning_line(message, category, filename, lineno, file=None, line=None):
-    print(f"humanoid: warning: {' '.join(str(message).split())}", file=sys.stderr)
+class _Warnings(list):
+    """Warnings held until the command ends: printed one line each when it succeeds (or a check
+    fails), dropped when it fails with an error, whose one line says what went wrong."""
+
+    def show(self, message, category, filename, lineno, file=None, line=None):
+        text = f"humanoid: warning: {' '.join(str(message).split())}"
+        if text not in self:  # (a file read twice warns twice)
+            self.append(text)
+
+    def flush(self) -> None:
+        for text in self:
+            print(text, file=sys.stderr)
+        self.clear()
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -437,11 +454,14 @@ def main(argv: list[str] | None = None) -> int:
     from humanoid.errors import HumanoidError
 
     compiled.set_notice(lambda msg: print(f"humanoid: {msg}", file=sys.stderr, flush=True))
+    held = _Warnings()
     with interrupts(), warnings.catch_warnings(), np.errstate(all="ignore"):
-        warnings.showwarning = _warning_line  # one line each, no source lines
+        warnings.showwarning = held.show  # one line each, no source lines
         try:
             args = _parser().parse_args(argv)
-            return int(args.func(args) or 0)
+            status = int(args.func(args) or 0)
+            held.flush()
+            return status
         except Interrupted as exc:
             print(f"humanoid: interrupted ({exc.name}); nothing was written", file=sys.stderr)
             return 128 + exc.signum

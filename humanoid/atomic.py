@@ -4,7 +4,7 @@ together; and interrupts that clean up.
 A failure at any stage leaves no partial file, and an existing target untouched; the renamed
 file keeps the target's permissions (or gets the umask's, for a new file). :class:`Outputs`
 plans every file a command writes before any work (each path resolved and checked: its
-folder exists and is writable, its name fits, it is not a folder or a device, it is none of
+folder exists and a file can be made in it, its name fits, it is not a folder or a device, it is none of
 the command's inputs and no other output, also through links) and writes them all together:
 each to its temporary file, renamed only when all succeeded.
 """
@@ -160,6 +160,10 @@ class Outputs:
             raise OutputError(f"{what} {shown}: is a directory, not a file")
         if st is not None and not stat.S_ISREG(st.st_mode):
             raise OutputError(f"{what} {shown}: is not a regular file (a device or a pipe); write to a file")
+        try:  # (a directory that says it is writable and is not: /proc, a read-only mount)
+            os.unlink(_temporary(target, None))
+        except OSError as exc:
+            raise OutputError(f"{what} {shown}: cannot write in {_shown(parent)} ({exc.strerror or exc})") from None
         real = _real(target)
         for given, r in self._inputs:
             if r == real or (st is not None and _same(given, target)):

@@ -57,7 +57,8 @@ import numpy as np
 from . import quat
 from .atomic import replacing
 from .files import read_text
-from .limits import MAX_BVH_BYTES
+from .limits import (MAX_ANGLE, MAX_BVH_BYTES, MAX_CLIP_SAMPLES, MAX_COORDINATE, MAX_DEPTH, MAX_FPS, MAX_FRAME_TIME,
+                     MAX_JOINTS, MAX_METRES_PER_UNIT, MAX_UNITS_PER_METRE, at_most, shown)
 from .errors import FileFormatError
 from .motion import Clip
 from .skeleton import Site, Skeleton
@@ -69,6 +70,7 @@ _END_KINDS = ("end", "fingertip", "sole")  # End Site sources, in order of prefe
 _IDENT_BAD = re.compile(r"[^A-Za-z0-9_]")
 _CHANNEL = re.compile(r"^([XYZ])(position|rotation)$", re.IGNORECASE)
 _AXIS = {"X": 0, "Y": 1, "Z": 2}
+_BREAK = re.compile("\r\n|[\n\r\v\f\x1c\x1d\x1e\x85\u2028\u2029]")  # what str.splitlines splits at
 
 
 def _metres_per_unit(units, *, allow_auto: bool) -> float | None:
@@ -84,6 +86,8 @@ def _metres_per_unit(units, *, allow_auto: bool) -> float | None:
     s = float(units)
     if not (math.isfinite(s) and s > 0):
         raise ValueError(f"units (metres per file unit) must be a positive finite number, got {units!r}")
+    at_most("units (metres per file unit)", s, MAX_METRES_PER_UNIT)
+    at_most(f"1 / units {shown(s)} (file units per metre)", 1.0 / s, MAX_UNITS_PER_METRE)
     return s
 
 
@@ -249,24 +253,56 @@ class _Joint:
 
 
 class _Lines:
-    """The file's non-empty lines as token lists, with 1-based line numbers for messages."""
+    """The file's lines, read one at a time as token lists with 1-based line numbers (for
+    messages): the hierarchy line by line, the motion in blocks of lines, so that no list of
+    every line's tokens is ever built (a file within MAX_BVH_BYTES may hold 10^8 tokens)."""
+
+    #: Characters of motion data parsed at a time.
+    BLOCK = 1 << 22
 
     def __init__(self, path: str, text: str):
         self.path = path
-        self.rows = [(i + 1, ln.split()) for i, ln in enumerate(text.splitlines())]
-        self.k = 0
+        self.text = text
+        self.pos = 0  # offset of the next line
+        self.line = 0  # number of the last line read
+        self._last = (0, 0)
+        self.frames_at: tuple[int | None, int | None] = (None, None)  # where the frame lines begin
 
     def error(self, line: int | None, msg: str) -> FileFormatError:
         where = f"{self.path}, line {line}" if line is not None else self.path
         return FileFormatError(f"{where}: {msg}")
 
     def next(self, what: str) -> tuple[int, list[str]]:
-        while self.k < len(self.rows):
-            n, toks = self.rows[self.k]
-            self.k += 1
+        """The next non-empty line's number and tokens."""
+        text = self.text
+        while self.pos < len(text):
+            self._last = (self.pos, self.line)
+            m = _BREAK.search(text, self.pos)
+            end, after = (m.start(), m.end()) if m else (len(text), len(text))
+            toks = text[self.pos:end].split()
+            self.pos = after
+            self.line += 1
             if toks:
-                return n, toks
+                return self.line, toks
         raise self.error(None, f"unexpected end of file, expected {what}")
+
+    def back(self) -> None:
+        """Un-read the line :meth:`next` returned last."""
+        self.pos, self.line = self._last
+
+    def blocks(self, start: int | None = None, line: int | None = None):
+        """The rest of the file (or from offset ``start``, after line ``line``) in blocks of whole
+        lines: ``(number of the block's first line, its lines, the offset after them)``."""
+        text = self.text
+        pos = self.pos if start is None else start
+        n = self.line if line is None else line
+        while pos < len(text):
+            m = _BREAK.search(text, min(pos + self.BLOCK, len(text)))
+            end = m.end() if m else len(text)
+            lines = text[pos:end].splitlines()
+            yield n + 1, lines, end
+            n += len(lines)
+            pos = end
 
 
 def read_bvh(path, *, units="auto", name: str | None = None) -> Clip:
@@ -310,13 +346,12 @@ def read_bvh(path, *, units="auto", name: str | None = None) -> Clip:
     """
     p = os.fspath(path)
     text = read_text(p, limit=MAX_BVH_BYTES)  # (a regular file, its size capped; UTF-8 or an error naming the byte)
+    scale = _metres_per_unit(units, allow_auto=True)
     src = _Lines(p, text)
     joints = _parse_hierarchy(src)
-    n_frames, frame_time, ft_token, first_line = _parse_motion_header(src)
-    n_channels = sum(len(j.channels) for j in joints)
-    data = _parse_frames(src, n_frames, n_channels)
+    n_frames, frame_time, ft_token, first_line = _parse_motion_header(src, len(joints))
+    data = _parse_frames(src, n_frames, [f"{j.name} {'XYZ'[a]}{kind}" for j in joints for kind, a in j.channels])
 
-    scale = _metres_per_unit(units, allow_auto=True)
     guess = None
     if scale is None:
         scale, guess = _guess_units(_rest_reach(joints))
@@ -382,7 +417,11 @@ def _parse_hierarchy(src: _Lines) -> list[_Joint]:
                 if not rest:
                     raise src.error(n, f"{toks[0]} without a name")
                 parent = -1 if key == "ROOT" else stack[-1]
-                joints.append(_Joint(" ".join(rest), parent, np.zeros(3), n))
+                name = " ".join(rest)
+                # (checked before the joint is kept: a hostile hierarchy stops at the limit)
+                at_most(f"{src.path}, line {n}: the number of joints", len(joints) + 1, MAX_JOINTS)
+                at_most(f"{src.path}, line {n}: the depth of joint {shown(name)!r}", len(stack) + 1, MAX_DEPTH)
+                joints.append(_Joint(name, parent, np.zeros(3), n))
                 pending = ("joint", len(joints) - 1, n)
             if opens:
                 stack.append(-1 if pending[0] == "end" else pending[1])
@@ -440,7 +479,7 @@ def _parse_hierarchy(src: _Lines) -> list[_Joint]:
                 raise src.error(n, "MOTION before the hierarchy is closed (missing '}')")
             if not joints:
                 raise src.error(n, "MOTION before any ROOT")
-            src.k -= 1  # let the motion parser read it again
+            src.back()  # let the motion parser read it again
             return joints
         else:
             raise src.error(n, f"unexpected {toks[0]!r} in the HIERARCHY section")
@@ -454,7 +493,7 @@ def _parse_hierarchy(src: _Lines) -> list[_Joint]:
                 if toks[0].upper() == "ROOT":
                     raise src.error(n, "a second ROOT: only one skeleton per file is supported")
                 raise src.error(n, f"expected MOTION after the hierarchy, got {' '.join(toks)!r}")
-            src.k -= 1
+            src.back()
             return joints
         try:
             n, toks = src.next("MOTION")
@@ -462,7 +501,7 @@ def _parse_hierarchy(src: _Lines) -> list[_Joint]:
             raise src.error(None, "missing MOTION section (the file ends inside HIERARCHY)") from None
 
 
-def _parse_motion_header(src: _Lines) -> tuple[int, float, str, int]:
+def _parse_motion_header(src: _Lines, num_joints: int) -> tuple[int, float, str, int]:
     try:
         n, toks = src.next("MOTION")
     except FileFormatError:
@@ -478,6 +517,8 @@ def _parse_motion_header(src: _Lines) -> tuple[int, float, str, int]:
         raise src.error(n, f"bad frame count {toks[1]!r}") from None
     if count < 1:
         raise src.error(n, f"the file has {count} frames; a clip needs at least one")
+    # (before anything is read or allocated for the frames)
+    at_most(f"{src.path}, line {n}: 'Frames: {shown(toks[1])}' × {num_joints} joints", count * num_joints, MAX_CLIP_SAMPLES)
     n, toks = src.next("'Frame Time: dt'")
     if len(toks) != 3 or toks[0].lower() != "frame" or toks[1].lower() != "time:":
         raise src.error(n, f"expected 'Frame Time: dt', got {' '.join(toks)!r}")
@@ -487,40 +528,70 @@ def _parse_motion_header(src: _Lines) -> tuple[int, float, str, int]:
         raise src.error(n, f"bad frame time {toks[2]!r}") from None
     if not (math.isfinite(dt) and dt > 0):
         raise src.error(n, f"frame time must be a positive number of seconds, got {toks[2]!r}")
+    at_most(f"{src.path}, line {n}: the Frame Time (seconds)", dt, MAX_FRAME_TIME)
+    at_most(f"{src.path}, line {n}: the frame rate (1 / Frame Time {shown(toks[2])})", 1.0 / dt, MAX_FPS)
     return count, dt, toks[2], n
 
 
-def _parse_frames(src: _Lines, n_frames: int, n_channels: int) -> np.ndarray:
-    rows = [(n, toks) for n, toks in src.rows[src.k :] if toks]
-    if len(rows) < n_frames:
-        last = rows[-1][0] if rows else None
-        raise src.error(last, f"'Frames: {n_frames}' but the file has only {len(rows)} frame lines")
-    if len(rows) > n_frames:
-        raise src.error(rows[n_frames][0], f"more frame lines than 'Frames: {n_frames}'")
-    counts = np.fromiter((len(t) for _, t in rows), dtype=np.int64, count=len(rows))
-    bad = np.flatnonzero(counts != n_channels)
-    if bad.size:
-        f = int(bad[0])
-        raise src.error(
-            rows[f][0], f"frame {f} has {counts[f]} values, the hierarchy declares {n_channels} channels"
-        )
-    flat = [t for _, toks in rows for t in toks]
-    try:
-        data = np.array(flat, dtype=np.float64).reshape(n_frames, n_channels)
-    except ValueError:
-        # Find the offending token only now, on the slow path.
-        for f, (n, toks) in enumerate(rows):
-            for t in toks:
-                try:
-                    float(t)
-                except ValueError:
-                    raise src.error(n, f"bad number {t!r} in frame {f}") from None
-        raise
-    finite = np.isfinite(data)
-    if not np.all(finite):
-        f, c = (int(v) for v in np.argwhere(~finite)[0])
-        raise src.error(rows[f][0], f"non-finite value {rows[f][1][c]!r} in frame {f}")
-    return data
+def _parse_frames(src: _Lines, n_frames: int, columns: list[str]) -> np.ndarray:
+    """The motion lines as a ``(n_frames, n_channels)`` array, read block by block: memory
+    follows the lines the file has, not the count its header claims."""
+    n_channels = len(columns)
+    start, start_line = src.pos, src.line
+    parts: list[np.ndarray] = []
+    done = 0  # frame lines read
+    last = None  # number of the last frame line
+    for first, lines, end in src.blocks():
+        rows = [(first + i, toks) for i, ln in enumerate(lines) if (toks := ln.split())]
+        if not rows:
+            continue
+        if done + len(rows) > n_frames:
+            raise src.error(rows[n_frames - done][0], f"more frame lines than 'Frames: {n_frames}'")
+        counts = np.fromiter((len(t) for _, t in rows), dtype=np.int64, count=len(rows))
+        bad = np.flatnonzero(counts != n_channels)
+        if bad.size:
+            f = int(bad[0])
+            if f == len(rows) - 1 and done + f + 1 < n_frames and not src.text[end:].strip():
+                raise src.error(rows[f][0], f"the file ends inside frame {done + f}: {counts[f]} of its {n_channels} "
+                                            f"values, and 'Frames: {n_frames}' (a truncated file?)")
+            raise src.error(rows[f][0], f"frame {done + f} has {counts[f]} values, the hierarchy declares {n_channels} channels")
+        try:
+            block = np.array([t for _, toks in rows for t in toks], dtype=np.float64).reshape(len(rows), n_channels)
+        except ValueError:
+            # Find the offending token only now, on the slow path.
+            for f, (n, toks) in enumerate(rows):
+                for t in toks:
+                    try:
+                        float(t)
+                    except ValueError:
+                        raise src.error(n, f"bad number {shown(t)!r} in frame {done + f}") from None
+            raise
+        finite = np.isfinite(block)
+        if not np.all(finite):
+            f, c = (int(v) for v in np.argwhere(~finite)[0])
+            raise src.error(rows[f][0], f"non-finite value {shown(rows[f][1][c])!r} in frame {done + f}, channel {c} ({columns[c]})")
+        parts.append(block)
+        done += len(rows)
+        last = rows[-1][0]
+    if done < n_frames:
+        raise src.error(last, f"'Frames: {n_frames}' but the file has only {done} frame lines")
+    src.frames_at = (start, start_line)
+    return np.concatenate(parts) if len(parts) > 1 else parts[0]
+
+
+def _frame_line(src: _Lines, frame: int) -> int | None:
+    """The number of the line of frame ``frame`` (for a message: read the lines again)."""
+    start, line = src.frames_at
+    if start is None:
+        return None
+    seen = 0
+    for first, lines, _ in src.blocks(start, line):
+        for i, ln in enumerate(lines):
+            if ln.split():
+                if seen == frame:
+                    return first + i
+                seen += 1
+    return None
 
 
 def _snap_fps(dt: float, token: str) -> float:
@@ -565,10 +636,36 @@ def _sanitise(names: list[str]) -> list[str]:
     return out
 
 
+def _check_ranges(src: _Lines, joints: list[_Joint], data: np.ndarray, scale: float) -> None:
+    """Every length within MAX_COORDINATE once in metres, every angle within MAX_ANGLE: the
+    joint, and the frame and channel, named (a finite but absurd value would reach the checks)."""
+    unit = f"metres at {scale:.6g} m per file unit"
+    for jt in joints:
+        for what, v in (("OFFSET", jt.offset), ("End Site OFFSET", jt.end)):
+            if v is not None:
+                at_most(f"{src.path}, line {jt.line}: the {what} of joint {shown(jt.name)!r} ({unit})",
+                        float(np.max(np.abs(v))) * scale, MAX_COORDINATE)
+    for kind, limit, factor, unit in (("position", MAX_COORDINATE, scale, unit), ("rotation", MAX_ANGLE, 1.0, "degrees")):
+        cols = [(jt, jt.first_column + c, axis) for jt in joints for c, (k, axis) in enumerate(jt.channels) if k == kind]
+        if not cols:
+            continue
+        worst = np.max(np.abs(data[:, [c for _, c, _ in cols]]), axis=0) * factor
+        if np.all(worst <= float(limit)):
+            continue
+        k = int(np.argmax(worst))
+        jt, c, axis = cols[k]
+        f = int(np.argmax(np.abs(data[:, c])))
+        line = _frame_line(src, f)
+        where = f"{src.path}, line {line}" if line is not None else src.path
+        at_most(f"{where}: frame {f}, channel {c} ({shown(jt.name)} {'XYZ'[axis]}{kind}, {unit})",
+                float(np.abs(data[f, c])) * factor, limit)
+
+
 def _build_clip(src: _Lines, joints: list[_Joint], data: np.ndarray, scale: float, fps: float, name: str,
                 units_guess: str | None = None) -> Clip:
     T = data.shape[0]
     J = len(joints)
+    _check_ranges(src, joints, data, scale)
     names = _sanitise([j.name for j in joints])
     rest_t = np.stack([j.offset for j in joints]) * scale
     root = np.broadcast_to(rest_t[0], (T, 3)).copy()

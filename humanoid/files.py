@@ -14,7 +14,7 @@ from types import MappingProxyType
 from .errors import FileFormatError
 from .limits import MAX_BVH_BYTES, MAX_JSON_BYTES, MAX_JSON_DEPTH, MAX_USD_BYTES, Limit, shown
 
-__all__ = ["READERS", "WRITERS", "check_input", "read_bytes", "read_text", "read_json", "read_clip", "write_clip"]
+__all__ = ["READERS", "WRITERS", "extension", "check_input", "read_bytes", "read_text", "read_json", "read_clip", "write_clip"]
 
 #: Extensions read, and what.
 READERS = MappingProxyType({".usda": "UsdSkel", ".usdc": "UsdSkel", ".usd": "UsdSkel", ".usdz": "UsdSkel", ".bvh": "BVH"})
@@ -22,11 +22,16 @@ READERS = MappingProxyType({".usda": "UsdSkel", ".usdc": "UsdSkel", ".usd": "Usd
 WRITERS = MappingProxyType({".usda": "UsdSkel, text", ".usdc": "UsdSkel, binary", ".bvh": "BVH"})
 
 
-def _ext(path, table, what: str) -> str:
+def extension(path, table=READERS, what: str = "read it") -> str:
+    """The path's extension (lower case), which must be one of ``table``'s (:data:`READERS`,
+    :data:`WRITERS`): ``ValueError`` naming the path and the choices otherwise."""
     ext = Path(os.fspath(path)).suffix.lower()
     if ext not in table:
-        raise ValueError(f"{os.fspath(path)!r}: the extension must be one of {', '.join(table)} to {what}")
+        raise ValueError(f"{shown(os.fspath(path))!r}: the extension must be one of {', '.join(table)} to {what}")
     return ext
+
+
+_ext = extension
 
 
 def check_input(path, what: str = "", limit: Limit | None = None) -> os.stat_result:
@@ -52,11 +57,19 @@ def check_input(path, what: str = "", limit: Limit | None = None) -> os.stat_res
 def read_bytes(path, what: str = "", limit: Limit = MAX_JSON_BYTES) -> bytes:
     """A regular file's bytes, read with a cap (a file that grows while read, or one that
     reports no size, as /proc files do, is still read no further than ``limit``)."""
-    check_input(path, what, limit)
+    st = check_input(path, what, limit)
     at = f"{what} {shown(os.fspath(path))}".strip()
+    cap = int(limit) + 1
     try:
         with open(path, "rb") as fh:
-            data = fh.read(int(limit) + 1)
+            # The size it states, then more while there is more (read(cap) would allocate the
+            # whole cap, 512 MiB for a BVH file, however small the file)
+            parts = [fh.read(min(st.st_size + 1, cap))]
+            got = len(parts[0])
+            while got < cap and (chunk := fh.read(min(1 << 20, cap - got))):
+                parts.append(chunk)
+                got += len(chunk)
+            data = b"".join(parts) if len(parts) > 1 else parts[0]
     except OSError as exc:
         raise FileFormatError(f"{at}: cannot be read ({exc.strerror or exc})") from None
     if len(data) > int(limit):

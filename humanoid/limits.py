@@ -37,6 +37,14 @@ __all__ = [
     "MAX_DEPTH",
     "MAX_PREVIEW_FRAMES",
     "MAX_ECHO",
+    "MAX_FPS",
+    "MAX_FRAME_TIME",
+    "MAX_COORDINATE",
+    "MAX_ANGLE",
+    "MAX_IMAGE_SIDE",
+    "MAX_LAYERS",
+    "MAX_METRES_PER_UNIT",
+    "MAX_UNITS_PER_METRE",
 ]
 
 
@@ -81,6 +89,25 @@ MAX_DEPTH = Limit(128, "the default rig is 13 joints deep")
 MAX_PREVIEW_FRAMES = Limit(20_000, "13 minutes at 25 fps")
 #: Characters of a value echoed in an error message.
 MAX_ECHO = 80
+#: Frame rate of a clip read from a file (BVH 1 / Frame Time, USD timeCodesPerSecond).
+MAX_FPS = Limit(10_000, "frames per second; captures run at 30 to 480 fps, high-speed cameras at a few thousand")
+#: Seconds between frames of a clip read from a file: the slowest frame rate is one a second.
+MAX_FRAME_TIME = Limit(1.0, "seconds, one frame a second; captures run at 30 to 480 fps")
+#: Metres from the origin of any position read from a file (a root, a joint offset).
+MAX_COORDINATE = Limit(1e6, "metres; a walk of the most footprints allowed covers about 10 km, and a float32 USD "
+                            "coordinate resolves only 6 cm at 1e6 m")
+#: Degrees of a BVH rotation channel (unwrapped angles may grow over a long capture).
+MAX_ANGLE = Limit(1e9, "degrees; a joint turning once a second for three hours reaches 3.9e6, and a double "
+                       "resolves 1e-7 degrees at 1e9")
+#: Pixels of a side of a rendered picture.
+MAX_IMAGE_SIDE = Limit(8192, "pixels; an 8192 x 8192 frame is 256 MiB in memory, and 8K video is 7680 x 4320")
+#: Layers one USD stage may compose (its file, the sublayers, references and payloads it names).
+MAX_LAYERS = Limit(1000, "a character and its props come in tens of layers")
+#: Metres per file unit (BVH --units, USD metersPerUnit), and file units per metre: a file's
+#: unit is between a micrometre and a kilometre.
+MAX_METRES_PER_UNIT = Limit(1000.0, "a kilometre; files come in millimetres, centimetres, inches, metres or CMU's 0.056 m")
+MAX_UNITS_PER_METRE = Limit(1e6, "a unit of a micrometre; files come in millimetres, centimetres, inches, metres or "
+                                 "CMU's 0.056 m")
 
 
 def shown(value) -> str:

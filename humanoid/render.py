@@ -62,7 +62,9 @@ from typing import TYPE_CHECKING, Callable, Sequence
 import numpy as np
 
 from . import hanim, quat
+from .errors import FileFormatError
 from .geometry import runs
+from .limits import MAX_COORDINATE, MAX_FPS, MAX_IMAGE_SIDE, MAX_PREVIEW_FRAMES, at_most, shown
 
 if TYPE_CHECKING:
     from .motion import Clip
@@ -113,6 +115,7 @@ _ELEVATION = np.radians(20.0)
 _DISTANCE = 2.8  # statures
 _VIEW_ANGLE = 30.0  # degrees, vertical
 _AIM = 0.45  # of the stature above the ground
+_GRID_LINES = 1000  # ground squares along the longer side, at most
 _FOLLOW_WINDOW = 1.0  # s, moving average of the root's ground track and of the heading
 
 
@@ -212,10 +215,28 @@ def generated_body(skeleton: "Skeleton") -> SkinnedBody:
                                  source="generated (humanoid.skin.body_mesh)")
 
 
-def _triangles(counts: np.ndarray, indices: np.ndarray) -> np.ndarray:
-    """Fan-triangulate polygons given as face vertex counts and indices."""
+def _mesh_points(points, scale: float, what: str) -> np.ndarray:
+    """A mesh's points, checked: finite, and within MAX_COORDINATE metres (at ``scale`` metres per unit)."""
+    pts = np.asarray(points, dtype=np.float64)
+    with np.errstate(over="ignore", invalid="ignore"):
+        size = float(np.max(np.abs(pts))) * scale if pts.size else 0.0
+    if not np.all(np.isfinite(pts)):
+        raise FileFormatError(f"{what}: its points are not finite")
+    at_most(f"{what}: its farthest point (metres)", size, MAX_COORDINATE)
+    return pts
+
+
+def _triangles(counts: np.ndarray, indices: np.ndarray, num_points: int | None = None, what: str = "mesh") -> np.ndarray:
+    """Fan-triangulate polygons given as face vertex counts and indices (checked against each
+    other and, given ``num_points``, against the points: a bad index would reach VTK)."""
     counts = np.asarray(counts, dtype=np.int64)
     indices = np.asarray(indices, dtype=np.int64)
+    if counts.size and counts.min() < 0 or int(counts.sum()) != indices.size:
+        raise FileFormatError(f"{what}: its faceVertexCounts add up to {int(counts.sum())} for "
+                              f"{indices.size} faceVertexIndices")
+    if num_points is not None and indices.size and (indices.min() < 0 or indices.max() >= num_points):
+        bad = int(indices[(indices < 0) | (indices >= num_points)][0])
+        raise FileFormatError(f"{what}: faceVertexIndices has {bad}, for {num_points} points")
     if counts.size and np.all(counts == 3):
         return indices.reshape(-1, 3)
     starts = np.concatenate(([0], np.cumsum(counts)[:-1]))
@@ -235,12 +256,16 @@ def file_body(path, clip: "Clip") -> SkinnedBody | None:
     ``clip`` is the file's clip as :func:`humanoid.usd.read_usd` gives it (its skeleton's
     ``meta["usd_skeleton"]`` names the Skeleton prim; joints in the file's order).
     """
-    from pxr import Usd, UsdGeom
+    from .usd import open_stage
+
+    with open_stage(path) as stage:
+        return _file_body(stage, path, clip)
+
+
+def _file_body(stage, path, clip: "Clip") -> SkinnedBody | None:
+    from pxr import UsdGeom
 
     skel_path = clip.skeleton.meta.get("usd_skeleton")
-    stage = Usd.Stage.Open(os.fspath(path))
-    if stage is None:
-        return None
     meshes = [(skel, sq) for skel, sq in _skinning_targets(stage)
               if (skel_path is None or str(skel.GetPrim().GetPath()) == skel_path) and sq.GetPrim().IsA(UsdGeom.Mesh)]
     if not meshes:
@@ -252,7 +277,14 @@ def file_body(path, clip: "Clip") -> SkinnedBody | None:
     bind = skel.GetBindTransformsAttr().Get()
     if bind is None or len(bind) != len(joints):
         return None
-    bind_inv = np.linalg.inv(np.asarray(bind, dtype=np.float64))  # row-vector matrices
+    bind = np.asarray(bind, dtype=np.float64)  # row-vector matrices
+    file = shown(os.fspath(path))
+    det = np.linalg.det(bind[:, :3, :3]) if np.all(np.isfinite(bind)) else np.zeros(len(bind))
+    if np.any(~(np.abs(det) > 1e-12)):
+        j = int(np.flatnonzero(~(np.abs(det) > 1e-12))[0])
+        raise FileFormatError(f"{file}: Skeleton {skel.GetPrim().GetPath()}: the bindTransforms of joint "
+                              f"{shown(joints[j].rsplit('/', 1)[-1])!r} are not finite or singular; its mesh cannot be posed")
+    bind_inv = np.linalg.inv(bind)
     scale = _stage_scale(stage, skel.GetPrim(), clip)
     where = {j: k for k, j in enumerate(joints)}
     faces, idx, wts, offs = [], [], [], []
@@ -264,13 +296,16 @@ def file_body(path, clip: "Clip") -> SkinnedBody | None:
         fvi = mesh.GetFaceVertexIndicesAttr().Get()
         if pts is None or counts is None or fvi is None or len(pts) == 0:
             continue
-        pts = np.asarray(pts, dtype=np.float64)
+        what = f"{file}: mesh {sq.GetPrim().GetPath()}"
+        pts = _mesh_points(pts, scale, what)
         infl = sq.ComputeVaryingJointInfluences(len(pts))
         if not infl:
             continue
         k = sq.GetNumInfluencesPerComponent()
         ji = np.asarray(infl[0], dtype=np.int64).reshape(len(pts), k)
         jw = np.asarray(infl[1], dtype=np.float64).reshape(len(pts), k)
+        if not np.all(np.isfinite(jw)):
+            raise FileFormatError(f"{what}: its joint weights are not finite")
         order = sq.GetJointOrder()
         if order:
             remap = np.array([where.get(str(j), -1) for j in order], dtype=np.int64)
@@ -280,7 +315,7 @@ def file_body(path, clip: "Clip") -> SkinnedBody | None:
         g = np.asarray(sq.GetGeomBindTransform(), dtype=np.float64)
         hom = np.column_stack((pts, np.ones(len(pts)))) @ g  # into the skeleton's space (row vectors)
         local = np.einsum("vi,vkij->vkj", hom, bind_inv[ji])[..., :3] * scale
-        faces.append(_triangles(counts, fvi) + base)
+        faces.append(_triangles(counts, fvi, len(pts), what) + base)
         idx.append(ji)
         wts.append(jw)
         offs.append(local)
@@ -292,10 +327,14 @@ def file_body(path, clip: "Clip") -> SkinnedBody | None:
     def pad(a, fill):  # to K influences per vertex
         return np.concatenate((a, np.full(a.shape[:1] + (K - a.shape[1],) + a.shape[2:], fill)), axis=1)
 
+    try:
+        weights = _normalised(np.concatenate([pad(a, 0.0) for a in wts]))
+    except ValueError as e:
+        raise FileFormatError(f"{file}: the meshes bound to Skeleton {skel.GetPrim().GetPath()}: {e}") from None
     return SkinnedBody(
         np.concatenate(faces),
         np.concatenate([pad(a, 0) for a in idx]),
-        _normalised(np.concatenate([pad(a, 0.0) for a in wts])),
+        weights,
         np.concatenate([pad(a, 0.0) for a in offs]),
         source=f"file ({', '.join(str(sq.GetPrim().GetPath()) for _, sq in meshes)})",
     )
@@ -397,19 +436,23 @@ def file_objects(path, clip: "Clip") -> list[SceneObject]:
     """
     if os.fspath(path).lower().endswith(".bvh"):
         return []
+    from .usd import open_stage
+
+    with open_stage(path) as stage:
+        return _file_objects(stage, path, clip)
+
+
+def _file_objects(stage, path, clip: "Clip") -> list[SceneObject]:
     from pxr import Usd, UsdGeom
 
-    stage = Usd.Stage.Open(os.fspath(path))
-    if stage is None:
-        return []
     skinned = {sq.GetPrim().GetPath() for _, sq in _skinning_targets(stage)}
     codes = [Usd.TimeCode(float(c)) for c in np.asarray(clip.times) * stage.GetTimeCodesPerSecond()]
     meshes = [p for p in stage.Traverse() if p.IsA(UsdGeom.Mesh) and p.GetPath() not in skinned]
-    objects = (_scene_object(stage, UsdGeom.Mesh(p), codes) for p in meshes)
+    objects = (_scene_object(stage, UsdGeom.Mesh(p), codes, shown(os.fspath(path))) for p in meshes)
     return [o for o in objects if o is not None]
 
 
-def _scene_object(stage, mesh, codes) -> SceneObject | None:
+def _scene_object(stage, mesh, codes, file: str = "") -> SceneObject | None:
     """A mesh as a :class:`SceneObject` posed at the time codes, with its points at the first; None without triangles."""
     from pxr import UsdGeom
 
@@ -418,7 +461,10 @@ def _scene_object(stage, mesh, codes) -> SceneObject | None:
     fvi = mesh.GetFaceVertexIndicesAttr().Get(codes[0])
     if pts is None or counts is None or fvi is None or len(pts) == 0:
         return None
-    faces = _triangles(counts, fvi)
+    what = f"{file}: mesh {mesh.GetPath()}".lstrip(": ")
+    mpu = float(UsdGeom.GetStageMetersPerUnit(stage))
+    pts = _mesh_points(pts, mpu, what)
+    faces = _triangles(counts, fvi, len(pts), what)
     if not len(faces):
         return None
     cache = UsdGeom.XformCache()
@@ -426,7 +472,11 @@ def _scene_object(stage, mesh, codes) -> SceneObject | None:
     for f, code in enumerate(codes):
         cache.SetTime(code)
         world[f] = np.asarray(cache.GetLocalToWorldTransform(mesh.GetPrim()), dtype=np.float64).T  # Gf: row vectors
-    mpu = float(UsdGeom.GetStageMetersPerUnit(stage))
+    with np.errstate(over="ignore", invalid="ignore"):
+        reach = float(np.max(np.abs(world[:, :3, 3]))) * mpu
+    if not np.all(np.isfinite(world)):
+        raise FileFormatError(f"{what}: its transform (its xformOps, or its parents') is not finite")
+    at_most(f"{what}: its translation (metres)", reach, MAX_COORDINATE)
     to_y = _stage_rotation(stage)
     # The points are given in metres, so the stage's unit goes into the translation only.
     xf = np.zeros_like(world)
@@ -624,7 +674,10 @@ def frames_for(clip: "Clip", fps: float) -> np.ndarray:
     if not (np.isfinite(fps) and fps > 0):
         raise ValueError(f"fps must be a positive number, got {fps!r}")
     t = clip.times
-    n = int(np.floor((t[-1] - t[0]) * fps + 1e-9)) + 1
+    # (counted before the frames are: a high fps or a long clip must not allocate them)
+    count = np.floor((t[-1] - t[0]) * fps + 1e-9) + 1
+    at_most(f"the frames of {t[-1] - t[0]:.6g} s at {fps:.6g} fps", count, MAX_PREVIEW_FRAMES)
+    n = int(count)
     want = t[0] + np.arange(n) / fps
     k = np.clip(np.searchsorted(t, want), 1, len(t) - 1) if len(t) > 1 else np.zeros(n, np.int64)
     if len(t) > 1:
@@ -742,17 +795,24 @@ class _Scene:
     def _add_ground(self) -> None:
         pv = self.pv
         x0, x1, z0, z1 = self._extent()
+        # 0.5 m squares, a line every 1 m darker; over a ground wider than _GRID_LINES squares
+        # (500 m) the squares grow tenfold until it is not (the lines are drawn one by one)
         step = 0.5
+        while max(x1 - x0, z1 - z0) / step > _GRID_LINES:
+            step *= 10.0
+        major_step = 2.0 * step
         x0, z0 = np.floor(x0 / step) * step, np.floor(z0 / step) * step
         x1, z1 = np.ceil(x1 / step) * step, np.ceil(z1 / step) * step
         y = -0.002 * self.H
         plane = pv.PolyData(np.array([[x0, y, z0], [x1, y, z0], [x1, y, z1], [x0, y, z1]]), _polygon_faces(4))
         self.plotter.add_mesh(plane, color=COLORS["ground"], lighting=False, name="ground")
         minor, major = [], []
-        for x in np.arange(x0, x1 + 1e-9, step):
-            (major if abs(x - round(x)) < 1e-6 else minor).append([[x, 0.0, z0], [x, 0.0, z1]])
-        for z in np.arange(z0, z1 + 1e-9, step):
-            (major if abs(z - round(z)) < 1e-6 else minor).append([[x0, 0.0, z], [x1, 0.0, z]])
+        for x in np.arange(x0, x1 + 1e-9 * step, step):
+            k = x / major_step
+            (major if abs(k - round(k)) < 1e-6 else minor).append([[x, 0.0, z0], [x, 0.0, z1]])
+        for z in np.arange(z0, z1 + 1e-9 * step, step):
+            k = z / major_step
+            (major if abs(k - round(k)) < 1e-6 else minor).append([[x0, 0.0, z], [x1, 0.0, z]])
         for name, segs, color, width in (("grid", minor, COLORS["grid"], 1.0),
                                          ("grid_major", major, COLORS["grid_major"], 1.5)):
             if segs:
@@ -893,6 +953,37 @@ def check_output(out) -> tuple[Path, str]:
     return path, ext
 
 
+def plan(clip: "Clip", out, *, frames: Sequence[int] | None = None, size=(640, 480), fps: float | None = None):
+    """What :func:`render` would render, checked before any work (a caller may call it before
+    surveying the clip): ``(path, extension, (width, height), fps, frames)``. The output's
+    extension and folder, the size (16 to MAX_IMAGE_SIDE pixels a side), the frame rate
+    (positive, at most MAX_FPS), the frames (in the clip, at most MAX_PREVIEW_FRAMES: counted
+    before they are listed); for a ``.png`` the first of ``frames``, by default the middle one."""
+    path, ext = check_output(out)
+    w, h = (int(v) for v in size)
+    side = int(MAX_IMAGE_SIDE)
+    if w < 16 or h < 16 or w > side or h > side:
+        raise ValueError(f"size must be between 16 and {side} pixels each way, got {shown(w)}x{shown(h)} "
+                         f"({MAX_IMAGE_SIDE.reason})")
+    T = clip.num_frames
+    fps = 25.0 if fps is None else float(fps)
+    if not (np.isfinite(fps) and fps > 0):
+        raise ValueError(f"fps must be a positive number, got {fps!r}")
+    at_most("fps", fps, MAX_FPS)
+    if frames is None:
+        frames = [T // 2] if ext == ".png" else frames_for(clip, fps)
+    at_most("the frames to render", len(frames), MAX_PREVIEW_FRAMES)
+    frames = [int(f) for f in frames]
+    if not frames:
+        raise ValueError("no frames to render")
+    for f in frames:
+        if not 0 <= f < T:
+            raise ValueError(f"frame {f} is out of range: the clip has frames 0..{T - 1}")
+    if ext == ".png":
+        frames = frames[:1]
+    return path, ext, (w, h), fps, frames
+
+
 def _mp4_writer(path: Path, size, fps: float):
     try:
         import imageio_ffmpeg
@@ -961,29 +1052,13 @@ def render(
     -------
     pathlib.Path
     """
-    path, ext = check_output(out)
+    path, ext, (w, h), fps, frames = plan(survey.clip, out, frames=frames, size=size, fps=fps)
     _view_of(view, azimuth, elevation)  # a bad view fails before anything is rendered
-    w, h = (int(v) for v in size)
-    if w < 16 or h < 16 or w > 8192 or h > 8192:
-        raise ValueError(f"size must be between 16 and 8192 pixels each way, got {w}x{h}")
     T = survey.clip.num_frames
-    fps = 25.0 if fps is None else float(fps)
-    if not (np.isfinite(fps) and fps > 0):
-        raise ValueError(f"fps must be a positive number, got {fps!r}")
-    if frames is None:
-        frames = [T // 2] if ext == ".png" else frames_for(survey.clip, fps)
-    frames = [int(f) for f in frames]
-    if not frames:
-        raise ValueError("no frames to render")
-    for f in frames:
-        if not 0 <= f < T:
-            raise ValueError(f"frame {f} is out of range: the clip has frames 0..{T - 1}")
     objects = list(objects)
     for obj in objects:
         if len(obj.transforms) != T:
             raise ValueError(f"object {obj.name!r} has {len(obj.transforms)} transforms for the clip's {T} frames")
-    if ext == ".png":
-        frames = frames[:1]
     tmp = path.with_name(f".{path.name}.tmp{ext}")
     writer = _mp4_writer(tmp, (w, h), fps) if ext == ".mp4" else None
     _offscreen_setup()

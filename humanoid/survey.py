@@ -619,13 +619,12 @@ def _floor_note(skeleton: Skeleton, clip: "Clip", window: float = 0.5) -> str | 
     soles = skeleton.sites_of("sole")
     h = skeleton.site_positions(*skeleton.fk(clip.local_rot, clip.root_translation), soles)[..., 1].min(axis=-1)
     edges = np.arange(t[0], t[-1] + 1e-9, window)
-    centres, lows = [], []
-    for a, b in zip(edges[:-1], edges[1:]):
-        k = (t >= a) & (t < b)
-        if k.any():
-            centres.append(0.5 * (a + b))
-            lows.append(float(h[k].min()))
-    centres, lows = np.array(centres), np.array(lows)
+    # the frames of window [edges[w], edges[w + 1]), w by w (one pass: a long clip has many windows)
+    w = np.searchsorted(edges, t, side="right") - 1
+    inside = (w >= 0) & (w < edges.size - 1)
+    used, first = np.unique(w[inside], return_index=True)  # (t is increasing: each window's frames are a run)
+    centres = 0.5 * (edges[used] + edges[used + 1])
+    lows = np.minimum.reduceat(h[inside], first)
     slope, offset = np.polyfit(centres - centres[0], lows, 1)
     rise = slope * (centres[-1] - centres[0])
     if abs(rise) > 0.02 or abs(np.median(lows)) > 0.01:

@@ -68,8 +68,10 @@ True
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
+import re
 import warnings
 from pathlib import Path
 
@@ -78,11 +80,13 @@ import numpy as np
 from . import __version__, compiled, quat
 from .atomic import replacing
 from .errors import FileFormatError
-from .limits import shown
+from .files import check_input
+from .limits import (MAX_CLIP_SAMPLES, MAX_COORDINATE, MAX_DEPTH, MAX_DURATION, MAX_FPS, MAX_FRAME_TIME, MAX_JOINTS,
+                     MAX_LAYERS, MAX_METRES_PER_UNIT, MAX_UNITS_PER_METRE, MAX_USD_BYTES, at_most, shown)
 from .motion import Clip, sample_at_keys
 from .skeleton import Site, Skeleton
 
-__all__ = ["write_usd", "write_usd_keys", "read_usd", "usd_info", "Y_TO_Z"]
+__all__ = ["write_usd", "write_usd_keys", "read_usd", "usd_info", "open_stage", "Y_TO_Z"]
 
 _EXTENSIONS = (".usda", ".usdc")
 #: The rotation (w, x, y, z) that turns humanoid's Y-up world into a Z-up stage: +90° about X
@@ -685,12 +689,16 @@ def write_usd_keys(
 
 # ====================================================================== reading
 def _open_stage(path):
+    """The composed stage of a USD file, checked first: the file and every layer it names
+    (sublayers, references, payloads) are regular files within MAX_USD_BYTES together, and at
+    most MAX_LAYERS of them; usd-core's errors become one line naming the file."""
     Sdf, Usd, _, _, _ = _pxr()
     from pxr import Tf
 
     p = Path(path)
-    if not p.is_file():
-        raise FileNotFoundError(f"no USD file at {str(p)!r}")
+    st = check_input(p, limit=MAX_USD_BYTES)  # (a directory, /dev/zero, a pipe: one line, before usd-core opens it)
+    if st.st_size == 0:
+        raise FileFormatError(f"{shown(str(p))}: is empty (0 bytes), not a USD file")
     # A layer already open in this process (someone holds a stage of it) would be
     # served from the registry as it was: re-read it if the file changed, unless it
     # has unsaved edits of its own.
@@ -698,12 +706,108 @@ def _open_stage(path):
     if existing is not None and not existing.dirty:
         existing.Reload(force=True)
     try:
+        layers = _layers(p, st.st_size)  # (held open until the stage is composed of them)
         stage = Usd.Stage.Open(str(p))
     except Tf.ErrorException as e:
-        raise FileFormatError(f"{p}: not a readable USD file ({str(e).strip().splitlines()[-1]})") from None
+        raise FileFormatError(f"{shown(str(p))}: not a readable USD file ({_tf_message(e)})") from None
     if stage is None:
-        raise FileFormatError(f"{p}: not a readable USD file")
+        raise FileFormatError(f"{shown(str(p))}: not a readable USD file")
+    del layers
     return stage
+
+
+@contextlib.contextmanager
+def open_stage(path):
+    """The composed stage of a USD file, as :func:`read_usd` opens it (the file and the layers it
+    names checked first), for the block: usd-core's warnings meanwhile come out as Python
+    warnings when the block succeeds, none when it fails."""
+    with _diagnostics(path):
+        yield _open_stage(path)
+
+
+def _layers(path: Path, size: int) -> list:
+    """Open the file's layer and every layer it names, after checking each file (a reference to
+    a pipe would block usd-core, to a device or a huge file take the machine). A layer that is
+    not there is left to usd-core, which skips it with a warning."""
+    Sdf = _pxr()[0]
+    from pxr import Tf
+
+    root = Sdf.Layer.FindOrOpen(str(path))
+    if root is None:
+        raise FileFormatError(f"{shown(str(path))}: not a readable USD file")
+    seen = {os.path.realpath(path)}
+    todo, opened, total = [root], [root], size
+    while todo:
+        layer = todo.pop()
+        for asset in layer.GetCompositionAssetDependencies():
+            if not asset or "[" in asset:  # (inside a .usdz package: checked with it)
+                continue
+            target = layer.ComputeAbsolutePath(asset)
+            real = os.path.realpath(target)
+            if real in seen or not os.path.lexists(target):
+                continue
+            seen.add(real)
+            what = f"{shown(str(path))}: its layer"
+            at_most(f"{shown(str(path))}: the number of layers it composes", len(seen), MAX_LAYERS)
+            total += check_input(target, what, MAX_USD_BYTES).st_size
+            if total > float(MAX_USD_BYTES):
+                raise FileFormatError(f"{shown(str(path))}: its layers are {total} bytes together; the limit is "
+                                      f"{int(MAX_USD_BYTES)} ({MAX_USD_BYTES.reason})")
+            try:
+                sub = Sdf.Layer.FindOrOpen(target)
+            except Tf.ErrorException as e:
+                raise FileFormatError(f"{what} {shown(target)}: not a readable USD file ({_tf_message(e)})") from None
+            if sub is not None:
+                todo.append(sub)
+                opened.append(sub)
+    return opened
+
+
+_TF_ERROR = re.compile(r"Error in '[^']*' at line \d+ in file \S+ : '(.*?)'\s*(?=Error in '|\Z)", re.S)
+
+
+def _tf_message(exc) -> str:
+    """usd-core's error as a short clause: its first specific message, without C++ namespaces,
+    source locations and the file's path."""
+    text = str(exc)
+    found = [m.strip() for m in _TF_ERROR.findall(text)] or [text.strip().splitlines()[-1] if text.strip() else "no detail"]
+    specific = [m for m in found if not m.startswith("Failed to open layer")] or found
+    msg = re.sub(r"pxrInternal_v\w+?__pxrReserved__::", "", specific[0])
+    msg = re.sub(r"^\S*?:(\d+):(\d+): ", r"line \1, column \2: ", msg)
+    msg = re.sub(r"^<[^>]*> is ", "", " ".join(msg.split()))
+    return msg if len(msg) <= 200 else msg[:200] + "…"
+
+
+@contextlib.contextmanager
+def _diagnostics(path):
+    """usd-core's warnings while reading, as Python warnings (one line each, naming the file)
+    when the read succeeds, and none when it fails (its error is the one line); without this
+    they go straight to the process's stderr."""
+    from pxr import Tf
+
+    trap = getattr(Tf, "DiagnosticTrap", None)
+    if trap is None:  # (usd-core before 25.02)
+        try:
+            yield
+        except UnicodeDecodeError as exc:
+            raise FileFormatError(f"{shown(str(path))}: not a readable USD file (a name in it is not UTF-8: byte "
+                                  f"{exc.object[exc.start:exc.start + 1]!r})") from None
+        return
+    with trap() as caught:
+        try:
+            yield
+        except UnicodeDecodeError as exc:  # (a name usd-core read, not UTF-8, given to Python)
+            caught.Clear()
+            raise FileFormatError(f"{shown(str(path))}: not a readable USD file (a name in it is not UTF-8: byte "
+                                  f"{exc.object[exc.start:exc.start + 1]!r})") from None
+        except BaseException:
+            caught.Clear()
+            raise
+        texts = [w.commentary for w in caught.GetWarnings()]
+        caught.Clear()
+    for t in texts:
+        t = re.sub(r"\s*\(instantiating stage on stage @[^@]*@ <0x[0-9a-f]+>\)", "", str(t))
+        warnings.warn(f"{shown(str(path))}: usd-core: {' '.join(t.split())}", stacklevel=3)
 
 
 def _find_skeleton(stage, path: str, prim_path):
@@ -767,10 +871,15 @@ def _skeleton_query(skel_prim, root_prim):
     return cache.GetSkelQuery(UsdSkel.Skeleton(skel_prim))
 
 
-def _axes_of(stage) -> tuple[str, float]:
+def _axes_of(stage, path: str) -> tuple[str, float]:
+    """The stage's up axis and metersPerUnit (a positive number)."""
     _, _, UsdGeom, _, _ = _pxr()
     up = str(UsdGeom.GetStageUpAxis(stage))
     mpu = float(UsdGeom.GetStageMetersPerUnit(stage))
+    if not (np.isfinite(mpu) and mpu > 0):
+        raise FileFormatError(f"{shown(path)}: metersPerUnit is {shown(mpu)}; it must be a positive number of metres")
+    at_most(f"{shown(path)}: metersPerUnit", mpu, MAX_METRES_PER_UNIT)
+    at_most(f"{shown(path)}: 1 / metersPerUnit {shown(mpu)} (units per metre)", 1.0 / mpu, MAX_UNITS_PER_METRE)
     return up, mpu
 
 
@@ -895,8 +1004,9 @@ def read_usd(path, *, prim_path: str | None = None) -> Clip:
         transforms, arrays of the wrong length, an animation none of whose joints are in
         the skeleton. The message names the file and what is missing.
     """
-    stage = _open_stage(path)
-    return _read(stage, str(path), prim_path)
+    with _diagnostics(path):
+        stage = _open_stage(path)
+        return _read(stage, str(path), prim_path)
 
 
 def _read(stage, path: str, prim_path) -> Clip:
@@ -907,28 +1017,32 @@ def _read(stage, path: str, prim_path) -> Clip:
     joints = skel.GetJointsAttr().Get()
     if not joints:
         raise FileFormatError(f"{where} has no joints")
+    parents = _topology(joints, where)
     joints = [str(j) for j in joints]
-    _check_joint_paths(joints, where)
-    topo = UsdSkel.Topology(joints)
-    ok, reason = topo.Validate()
-    if not ok:
-        raise FileFormatError(f"{where} has an invalid joint hierarchy: {reason}")
-    parents = np.asarray(topo.GetParentIndices(), dtype=np.int64)
     roots = [joints[j] for j in np.flatnonzero(parents < 0)]
     if len(roots) != 1:
         raise FileFormatError(f"{where} has {len(roots)} root joints ({', '.join(roots[:5])}); humanoid needs a single root")
     J = len(joints)
     names = _joint_names(joints, path)
+    up, mpu = _axes_of(stage, path)
+    tcps = _time_codes_per_second(stage, path)
 
     # ---- rest transforms: restTransforms, else local transforms derived from bindTransforms
     rest = skel.GetRestTransformsAttr().Get()
     bind = skel.GetBindTransformsAttr().Get()
     if rest is not None and len(rest) == J:
+        _finite_matrices(rest, "restTransforms", names, where)
         rest_t, rest_r, rest_s = _decompose(rest, "restTransforms", path)
     elif bind is not None and len(bind) == J:
+        _finite_matrices(bind, "bindTransforms", names, where)
         bind_np = np.asarray(bind, dtype=np.float64)  # row-vector matrices
         local = bind_np.copy()
         nonroot = parents >= 0
+        det = np.linalg.det(bind_np[:, :3, :3])
+        if np.any(np.abs(det) < 1e-12):
+            j = int(np.flatnonzero(np.abs(det) < 1e-12)[0])
+            raise FileFormatError(f"{where}: the bindTransforms of joint {names[j]!r} are singular (no rest transforms "
+                                  "can be derived from them)")
         local[nonroot] = bind_np[nonroot] @ np.linalg.inv(bind_np[parents[nonroot]])
         rest_t, rest_r, rest_s = _decompose(Vt.Matrix4dArray.FromNumpy(local), "rest transforms derived from bindTransforms", path)
     else:
@@ -938,15 +1052,8 @@ def _read(stage, path: str, prim_path) -> Clip:
 
     # ---- the bound animation, through UsdSkel's own query objects
     query = _skeleton_query(skel_prim, root_prim)
-    anim_query = query.GetAnimQuery() if query else None
-    samples = list(anim_query.GetJointTransformTimeSamples()) if anim_query else []
-    if samples:
-        codes = np.asarray(samples, dtype=np.float64)
-    elif stage.HasAuthoredTimeCodeRange():
-        start, end = stage.GetStartTimeCode(), stage.GetEndTimeCode()
-        codes = np.arange(np.floor(start), np.floor(end) + 1.0) if end >= start else np.array([start])
-    else:
-        codes = np.array([0.0])
+    anim_query = _anim_query(stage, skel_prim, query, where)
+    codes = _animation_codes(stage, anim_query, J, tcps, path)
     F = codes.size
     loc_t = np.broadcast_to(rest_t, (F, J, 3)).copy()
     loc_r = np.broadcast_to(rest_r, (F, J, 4)).copy()
@@ -957,6 +1064,8 @@ def _read(stage, path: str, prim_path) -> Clip:
     # ---- the skeleton prim's own world transform, folded into the root
     xf_cache = UsdGeom.XformCache(Usd.TimeCode(float(codes[0])))
     world = np.asarray(xf_cache.GetLocalToWorldTransform(skel_prim), dtype=np.float64)
+    if not np.all(np.isfinite(world)):
+        raise FileFormatError(f"{where}: its world transform (the xformOps of the prims above it) is not finite")
     length_scale = 1.0
     w_rot = quat.IDENTITY
     w_pos = np.zeros(3)
@@ -968,7 +1077,6 @@ def _read(stage, path: str, prim_path) -> Clip:
         w_rot, w_pos = wr[0], wt[0]
 
     # ---- to humanoid's world: metres, Y up
-    up, mpu = _axes_of(stage)
     to_y = quat.conj(Y_TO_Z) if up == "Z" else quat.IDENTITY
     g_rot = quat.mul(to_y, w_rot)
     metres = mpu * length_scale
@@ -977,8 +1085,11 @@ def _read(stage, path: str, prim_path) -> Clip:
         pos = mpu * quat.rotate(to_y, length_scale * quat.rotate(w_rot, t) + w_pos)
         return pos, quat.mul(g_rot, r)
 
-    root_pos, root_rot = world_root(loc_t[:, 0], loc_r[:, 0])
-    rest_root_pos, rest_root_rot = world_root(rest_t[0], rest_r[0])
+    with np.errstate(over="ignore", invalid="ignore"):
+        root_pos, root_rot = world_root(loc_t[:, 0], loc_r[:, 0])
+        rest_root_pos, rest_root_rot = world_root(rest_t[0], rest_r[0])
+        _check_coordinates(where, f"{shown(path)}: animation {anim_query.GetPrim().GetPath()}", names, codes, root_pos,
+                           np.vstack((rest_root_pos[None], rest_t[1:] * metres)), loc_t[:, 1:] * metres)
 
     # ---- what a Clip cannot hold
     _warn_scales(loc_s, rest_s, names, where)
@@ -1017,9 +1128,104 @@ def _read(stage, path: str, prim_path) -> Clip:
         )
     except ValueError as e:
         raise FileFormatError(f"{where}: {e}") from None
-    tcps = float(stage.GetTimeCodesPerSecond())
     local_rot = quat.normalize(np.concatenate((root_rot[:, None], loc_r[:, 1:]), axis=1), "joint rotations")
     return Clip(skeleton, codes / tcps, root_pos, local_rot, tcps)
+
+
+def _topology(joints, where: str) -> np.ndarray:
+    """The parents of the joint tokens, checked: their number (before anything is built from
+    them), their paths, UsdSkel's validation, the depth."""
+    _, _, _, UsdSkel, _ = _pxr()
+    at_most(f"{where}: the number of joints", len(joints), MAX_JOINTS)
+    joints = [str(j) for j in joints]
+    _check_joint_paths(joints, where)
+    topo = UsdSkel.Topology(joints)
+    ok, reason = topo.Validate()
+    if not ok:
+        raise FileFormatError(f"{where} has an invalid joint hierarchy: {reason}")
+    parents = np.asarray(topo.GetParentIndices(), dtype=np.int64)
+    depth = np.ones(len(joints), dtype=np.int64)
+    for j, p in enumerate(parents.tolist()):  # (parents come first: Validate checks it)
+        if p >= 0:
+            depth[j] = depth[p] + 1
+    deepest = int(np.argmax(depth))
+    at_most(f"{where}: the depth of joint {shown(joints[deepest].rsplit('/', 1)[-1])!r}", int(depth[deepest]), MAX_DEPTH)
+    return parents
+
+
+def _finite_matrices(matrices, what: str, names, where: str) -> None:
+    m = np.asarray(matrices, dtype=np.float64)
+    bad = ~np.all(np.isfinite(m.reshape(len(m), -1)), axis=1)
+    if np.any(bad):
+        j = int(np.flatnonzero(bad)[0])
+        raise FileFormatError(f"{where}: the {what} of joint {names[j]!r} are not finite")
+
+
+def _time_codes_per_second(stage, path: str) -> float:
+    """The stage's timeCodesPerSecond, within the frame rates read (MAX_FRAME_TIME, MAX_FPS)."""
+    tcps = float(stage.GetTimeCodesPerSecond())
+    if not (np.isfinite(tcps) and tcps > 0):
+        raise FileFormatError(f"{shown(path)}: timeCodesPerSecond is {shown(tcps)}; it must be a positive number")
+    at_most(f"{shown(path)}: timeCodesPerSecond", tcps, MAX_FPS)
+    at_most(f"{shown(path)}: the time of one time code (1 / timeCodesPerSecond {shown(tcps)}, seconds)", 1.0 / tcps,
+            MAX_FRAME_TIME)
+    return tcps
+
+
+def _anim_query(stage, skel_prim, query, where: str):
+    """The Skeleton's bound animation; a Skeleton without one has no motion to read."""
+    _, _, _, UsdSkel, _ = _pxr()
+    anim_query = query.GetAnimQuery() if query else None
+    if anim_query:
+        return anim_query
+    targets = UsdSkel.BindingAPI(skel_prim).GetAnimationSourceRel().GetTargets() if skel_prim.HasAPI(UsdSkel.BindingAPI) else []
+    if targets:
+        target = stage.GetPrimAtPath(targets[0])
+        what = f"a {target.GetTypeName() or 'typeless prim'}" if target else "no prim"
+        raise FileFormatError(f"{where} has no animation: its skel:animationSource <{targets[0]}> is {what}, not a SkelAnimation")
+    raise FileFormatError(f"{where} has no animation (no SkelAnimation bound to {skel_prim.GetPath()} through "
+                          "skel:animationSource): there is no motion to read")
+
+
+def _animation_codes(stage, anim_query, num_joints: int, tcps: float, path: str) -> np.ndarray:
+    """The time codes of the frames to read: the animation's time samples (one frame at the
+    stage's start, or 0, for an animation without samples), checked before any frame is read:
+    finite, frames × joints within MAX_CLIP_SAMPLES, times within MAX_DURATION."""
+    where = f"{shown(path)}: animation {anim_query.GetPrim().GetPath()}"
+    codes = np.asarray(list(anim_query.GetJointTransformTimeSamples()), dtype=np.float64)
+    if codes.size == 0:
+        start = float(stage.GetStartTimeCode()) if stage.HasAuthoredTimeCodeRange() else 0.0
+        codes = np.array([start if np.isfinite(start) else 0.0])
+    bad = ~np.isfinite(codes)
+    if np.any(bad):
+        raise FileFormatError(f"{where}: time code {codes[bad][0]} of its samples is not a number")
+    at_most(f"{where}: {codes.size} frames × {num_joints} joints", codes.size * num_joints, MAX_CLIP_SAMPLES)
+    times = codes / tcps
+    at_most(f"{where}: the time of its first sample (time code {codes[0]:.6g}, seconds)", abs(times[0]), MAX_DURATION)
+    at_most(f"{where}: its duration (time codes {codes[0]:.6g} to {codes[-1]:.6g}, seconds)", times[-1] - times[0],
+            MAX_DURATION)
+    same = np.flatnonzero(np.diff(times) <= 0)
+    if same.size:
+        k = int(same[0])
+        raise FileFormatError(f"{where}: time codes {codes[k]:.17g} and {codes[k + 1]:.17g} are the same time in seconds")
+    return codes
+
+
+def _check_coordinates(where: str, anim: str, names, codes, root_pos, rest_pos, joint_t) -> None:
+    """Every position read within MAX_COORDINATE metres, the joint and time code named: the root's
+    translation ``(F, 3)``, the rest translations ``(J, 3)``, the other joints' animated ones
+    ``(F, J - 1, 3)`` (a NaN counts as beyond)."""
+    limit = float(MAX_COORDINATE)
+    for label, a, first_joint in ((f"{anim}: the translation of joint", root_pos[:, None], 0),
+                                  (f"{where}: the rest translation of joint", rest_pos[None], 0),
+                                  (f"{anim}: the translation of joint", joint_t, 1)):
+        size = np.max(np.abs(a), axis=-1) if a.size else np.zeros(a.shape[:2])
+        bad = ~(size <= limit)
+        if np.any(bad):
+            f, j = (int(v) for v in np.argwhere(bad)[0])
+            at = f" at time code {codes[f]:g}" if label.startswith(anim) else ""
+            at_most(f"{label} {names[first_joint + j]!r}{at} (metres)", float(size[f, j]), MAX_COORDINATE)
+
 
 
 def _read_animation(anim_query, query, joints, codes, loc_t, loc_r, loc_s, path) -> None:
@@ -1065,11 +1271,16 @@ def _read_animation(anim_query, query, joints, codes, loc_t, loc_r, loc_s, path)
             arr = np.asarray(v, dtype=np.float64) if v is not None else np.zeros((0, width))
             if arr.shape != (n, width):
                 raise FileFormatError(f"{where}: {name} at time code {c:g} has {len(arr)} entries for {n} joints")
+            bad = ~np.all(np.isfinite(arr), axis=-1)
+            if name == "rotations":
+                bad |= np.sum(arr * arr, axis=-1) < 1e-24
+            if np.any(bad):
+                j = int(np.flatnonzero(bad)[0])
+                what = "not finite" if not np.all(np.isfinite(arr[j])) else "a zero quaternion (no rotation)"
+                raise FileFormatError(f"{where}: {name} at time code {c:g}: joint {shown(anim_joints[j])!r} is {what}")
             if convert is not None:
                 arr = convert(arr)
             out[k, dst] = arr[src]
-        if not np.all(np.isfinite(out)):
-            raise FileFormatError(f"{where}: {name} contain non-finite values")
 
 
 def _warn_scales(loc_s, rest_s, names, where) -> None:
@@ -1092,26 +1303,37 @@ def usd_info(path, *, prim_path: str | None = None) -> dict:
     dict
         ``path``, ``format`` (``"usda"``/``"usdc"``/...), ``skel_root``, ``skeleton``,
         ``animation`` (prim paths, None where absent), ``joints`` (count),
-        ``joint_names``, ``root_joint``, ``animated_joints``, ``frames`` (time samples
-        of the animation), ``fps`` (timeCodesPerSecond), ``start_time_code``,
-        ``end_time_code``, ``duration`` (seconds), ``up_axis``, ``meters_per_unit``,
-        ``meshes`` (skinned mesh prims), ``humanoid_rig`` (whether the file carries
-        humanoid's rig data).
+        ``joint_names``, ``root_joint``, ``animated_joints``, ``frames`` (the frames
+        :func:`read_usd` reads: the animation's time samples, 1 for an animation without
+        samples, 0 without an animation), ``fps`` (timeCodesPerSecond), ``start_time_code``,
+        ``end_time_code`` (of those frames; None without an animation), ``duration``
+        (seconds), ``up_axis``, ``meters_per_unit``, ``meshes`` (skinned mesh prims),
+        ``humanoid_rig`` (whether the file carries humanoid's rig data), and without an
+        animation a ``note`` saying so.
+
+    Raises
+    ------
+    humanoid.errors.FileFormatError
+        As :func:`read_usd` for what it reads: the file, the joints, metersPerUnit,
+        timeCodesPerSecond and the time codes.
     """
-    stage = _open_stage(path)
+    with _diagnostics(path):
+        stage = _open_stage(path)
+        return _info(stage, str(path), prim_path)
+
+
+def _info(stage, path: str, prim_path) -> dict:
     _, Usd, UsdGeom, UsdSkel, _ = _pxr()
-    skel_prim, root_prim = _find_skeleton(stage, str(path), prim_path)
-    skel = UsdSkel.Skeleton(skel_prim)
-    joints = [str(j) for j in (skel.GetJointsAttr().Get() or [])]
-    _check_joint_paths(joints, f"{path}: Skeleton {skel_prim.GetPath()}")
+    skel_prim, root_prim = _find_skeleton(stage, path, prim_path)
+    where = f"{shown(path)}: Skeleton {skel_prim.GetPath()}"
+    joints = [str(j) for j in (UsdSkel.Skeleton(skel_prim).GetJointsAttr().Get() or [])]
+    if joints:
+        _topology(joints, where)
+    up, mpu = _axes_of(stage, path)
+    tcps = _time_codes_per_second(stage, path)
     query = _skeleton_query(skel_prim, root_prim)
-    anim_query = query.GetAnimQuery() if query else None
-    samples = list(anim_query.GetJointTransformTimeSamples()) if anim_query else []
-    tcps = float(stage.GetTimeCodesPerSecond())
-    if samples:
-        start, end = samples[0], samples[-1]
-    else:
-        start, end = float(stage.GetStartTimeCode()), float(stage.GetEndTimeCode())
+    anim_query = (query.GetAnimQuery() if query else None) or None
+    codes = _animation_codes(stage, anim_query, len(joints), tcps, path) if anim_query else None
     meshes = []
     if root_prim is not None:
         for p in Usd.PrimRange(root_prim):
@@ -1119,9 +1341,8 @@ def usd_info(path, *, prim_path: str | None = None) -> dict:
                 b = UsdSkel.BindingAPI(p)
                 if b.GetJointIndicesAttr().HasAuthoredValue():
                     meshes.append(str(p.GetPath()))
-    up, mpu = _axes_of(stage)
-    return {
-        "path": str(path),
+    info = {
+        "path": path,
         "format": Path(path).suffix.lower().lstrip("."),
         "skel_root": str(root_prim.GetPath()) if root_prim is not None else None,
         "skeleton": str(skel_prim.GetPath()),
@@ -1130,13 +1351,17 @@ def usd_info(path, *, prim_path: str | None = None) -> dict:
         "joint_names": [j.rsplit("/", 1)[-1] for j in joints],
         "root_joint": joints[0].rsplit("/", 1)[-1] if joints else None,
         "animated_joints": len(anim_query.GetJointOrder()) if anim_query else 0,
-        "frames": len(samples) if samples else 1,
+        "frames": int(codes.size) if codes is not None else 0,
         "fps": tcps,
-        "start_time_code": float(start),
-        "end_time_code": float(end),
-        "duration": float(end - start) / tcps if samples else 0.0,
+        "start_time_code": float(codes[0]) if codes is not None else None,
+        "end_time_code": float(codes[-1]) if codes is not None else None,
+        "duration": float(codes[-1] - codes[0]) / tcps if codes is not None else 0.0,
         "up_axis": up,
         "meters_per_unit": mpu,
         "meshes": meshes,
         "humanoid_rig": bool(skel_prim.GetAttribute("humanoid:rigVersion")),
     }
+    if anim_query is None:
+        info["note"] = (f"no animation: no SkelAnimation is bound to {skel_prim.GetPath()} (skel:animationSource), "
+                        "so check, convert, preview and plot refuse the file")
+    return info
