@@ -14,7 +14,7 @@ from types import MappingProxyType
 from .errors import FileFormatError
 from .limits import MAX_BVH_BYTES, MAX_JSON_BYTES, MAX_JSON_DEPTH, MAX_USD_BYTES, Limit, shown
 
-__all__ = ["READERS", "WRITERS", "check_input", "read_bytes", "read_text", "read_json", "read_clip", "write_clip"]
+__all__ = ["READERS", "WRITERS", "extension", "check_input", "read_bytes", "read_text", "read_json", "read_clip", "write_clip"]
 
 #: Extensions read, and what.
 READERS = MappingProxyType({".usda": "UsdSkel", ".usdc": "UsdSkel", ".usd": "UsdSkel", ".usdz": "UsdSkel", ".bvh": "BVH"})
@@ -22,11 +22,16 @@ READERS = MappingProxyType({".usda": "UsdSkel", ".usdc": "UsdSkel", ".usd": "Usd
 WRITERS = MappingProxyType({".usda": "UsdSkel, text", ".usdc": "UsdSkel, binary", ".bvh": "BVH"})
 
 
-def _ext(path, table, what: str) -> str:
+def extension(path, table=READERS, what: str = "read it") -> str:
+    """The path's extension (lower case), which must be one of ``table``'s (:data:`READERS`,
+    :data:`WRITERS`): ``ValueError`` naming the path and the choices otherwise."""
     ext = Path(os.fspath(path)).suffix.lower()
     if ext not in table:
-        raise ValueError(f"{os.fspath(path)!r}: the extension must be one of {', '.join(table)} to {what}")
+        raise ValueError(f"{shown(os.fspath(path))!r}: the extension must be one of {', '.join(table)} to {what}")
     return ext
+
+
+_ext = extension
 
 
 def check_input(path, what: str = "", limit: Limit | None = None) -> os.stat_result:
