@@ -467,7 +467,8 @@ def main(argv: list[str] | None = None) -> int:
             held.flush()
             return status
         except Interrupted as exc:
-            print(f"humanoid: interrupted ({exc.name}); nothing was written", file=sys.stderr)
+            done = "; the outputs were written before it" if exc.written else "; nothing was written"
+            print(f"humanoid: interrupted ({exc.name}){done}", file=sys.stderr)
             return 128 + exc.signum
         except (HumanoidError, ValueError, TypeError, OSError, MemoryError, RecursionError, ArithmeticError) as exc:
             print(f"humanoid: error: {_one_line(exc)}", file=sys.stderr)

@@ -37,6 +37,7 @@ class Interrupted(KeyboardInterrupt):
     def __init__(self, signum: int):
         super().__init__(signum)
         self.signum = signum
+        self.written = False  # (set when it came while the outputs were being renamed: they all were)
 
     @property
     def name(self) -> str:
@@ -60,17 +61,50 @@ def replacing(path, *, suffix: str | None = None) -> Iterator[Path]:
     'done'
     """
     target = Path(os.fspath(path))
-    tmp = _temporary(target, suffix)
+    with _held():
+        tmp = _temporary(target, suffix)
     try:
         yield tmp
-        _install(tmp, target)
+        try:
+            with _held():
+                _install(tmp, target)
+        except Interrupted as exc:  # (it came while the file was renamed)
+            exc.written = not tmp.exists()
+            raise
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
         raise
 
 
+_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+
+
+_holding = {"depth": 0, "pending": []}  # (the interrupt handler's state: held signals wait here)
+
+
+@contextlib.contextmanager
+def _held() -> Iterator[None]:
+    """Inside the block the stop signals wait: a temporary file is made and recorded, or all
+    outputs renamed, as one step; a signal that came meanwhile is raised as the block ends.
+
+    (Blocking them with ``pthread_sigmask`` would not do: the process's other threads, numba's
+    and the BLAS's, take the signal and Python runs its handler in the main thread anyway.
+    :func:`interrupts`' handler keeps it instead while a block holds.)"""
+    _holding["depth"] += 1
+    try:
+        yield
+    finally:
+        _holding["depth"] -= 1
+    if _holding["depth"] == 0 and _holding["pending"]:
+        signum = _holding["pending"][0]
+        _holding["pending"].clear()
+        raise Interrupted(signum)
+
+
 def _temporary(target: Path, suffix: str | None) -> Path:
+    """A new empty temporary file beside ``target`` (call it inside :func:`_held`, with what
+    records it for removal)."""
     fd, name = tempfile.mkstemp(
         prefix=f".{target.name}.tmp-", suffix=target.suffix if suffix is None else suffix, dir=target.parent
     )
@@ -161,7 +195,8 @@ class Outputs:
         if st is not None and not stat.S_ISREG(st.st_mode):
             raise OutputError(f"{what} {shown}: is not a regular file (a device or a pipe); write to a file")
         try:  # (the one sure test that a file can be made there: /proc, a read-only mount, a full quota)
-            os.unlink(_temporary(target, None))
+            with _held():
+                os.unlink(_temporary(target, None))
         except OSError as exc:
             raise OutputError(f"{what} {shown}: a file cannot be made in {_shown(parent)} "
                               f"({exc.strerror or exc})") from None
@@ -183,12 +218,18 @@ class Outputs:
         temps: dict[Path, Path] = {}
         try:
             try:
-                for target, _, _ in self._outputs:
-                    temps[target] = _temporary(target, None)
+                with _held():
+                    for target, _, _ in self._outputs:
+                        temps[target] = _temporary(target, None)
                 yield _Temporaries(temps)
-                for target in list(temps):
-                    _install(temps[target], target)
-                    del temps[target]
+                try:
+                    with _held():  # (all renamed, or none)
+                        for target in list(temps):
+                            _install(temps[target], target)
+                            del temps[target]
+                except Interrupted as exc:  # (it came while they were renamed: they all were)
+                    exc.written = not temps
+                    raise
             except OSError as exc:  # the user's path in the message, not the hidden temporary one
                 raise _named(exc, temps) from None
         finally:
@@ -235,11 +276,14 @@ def _name_max(folder: Path) -> int:
 
 
 @contextlib.contextmanager
-def interrupts(signals=(signal.SIGINT, signal.SIGTERM, signal.SIGHUP)) -> Iterator[None]:
+def interrupts(signals=_SIGNALS) -> Iterator[None]:
     """Inside the block, the given signals raise :class:`Interrupted` where the program runs
     (so temporary files are removed on the way out); the previous handlers come back after."""
 
     def handler(signum, frame):
+        if _holding["depth"]:  # (inside a step that must not be cut: raised when it ends)
+            _holding["pending"].append(signum)
+            return
         raise Interrupted(signum)
 
     previous = {}

@@ -22,7 +22,7 @@ import numpy as np
 
 from . import compiled, hanim
 from .errors import HumanoidError
-from .geometry import runs
+from .geometry import convex_overlap, runs, support_polygon
 from .ground import Ground, heights_above
 from .posed import PosedClip
 from .report import Check, Figure, Report, frame_list, rounded
@@ -32,6 +32,7 @@ __all__ = [
     "CONTACT_HEIGHT_TOL",
     "DRIFT_TOL",
     "PENETRATION_TOL",
+    "FEET_OVERLAP_TOL",
     "MissingSitesError",
     "ContactSchedule",
     "group_feet",
@@ -50,6 +51,9 @@ CONTACT_HEIGHT_TOL = 0.002
 DRIFT_TOL = 0.002
 #: No joint or site may be further below the ground than this (m).
 PENETRATION_TOL = 0.002
+#: How far one foot may pass into the other, at most (m): the sole outlines' own rounding.
+FEET_OVERLAP_TOL = 0.001
+_FEET_CHUNK = 1 << 15  # frames at a time: the overlap test's tables stay small on any clip
 
 # The field's foot-skating measure (REFERENCE §7): a foot point below 5 cm that moves
 # more than 2.5 cm between frames. It is usually quoted for 20 fps data (HumanML3D),
@@ -279,7 +283,9 @@ def contact_checks(posed: PosedClip, schedule: ContactSchedule | None = None, gr
     and for the body:
 
     * ``ground.penetration``: depth below the ground of the lowest joint or site
-      over all frames, ≤ 2 mm.
+      over all frames, ≤ 2 mm;
+    * ``feet.overlap`` (two feet): how far one foot passes into the other on any
+      frame, ≤ 1 mm (:func:`_feet_apart`).
 
     Figures (informative): ``foot_skating_ratio``, the field's measure as stated
     in REFERENCE §7 at the clip's own frame rate: the fraction of frame pairs in
@@ -353,6 +359,10 @@ def contact_checks(posed: PosedClip, schedule: ContactSchedule | None = None, gr
         )
     )
 
+    # (d) the feet never pass through each other
+    if len(by_foot) == 2:
+        checks.append(_feet_apart(posed, pos, sites, by_foot, ground))
+
     # The field's foot-skating measure, on the foot joints (those carrying the sole sites), as
     # the field computes it on skeleton joints: sole sites sit on the floor, so every low swing
     # frame of theirs would count and the figure would not compare with "real capture ≈ 0.05".
@@ -390,6 +400,51 @@ def contact_checks(posed: PosedClip, schedule: ContactSchedule | None = None, gr
         )
     return Report(tuple(checks), tuple(figures))
 
+
+
+def _feet_apart(posed: PosedClip, pos_all: np.ndarray, sites: Sequence[str], by_foot: Mapping[str, list[int]], ground: Ground) -> Check:
+    """``feet.overlap``: on every frame, how far one foot is inside the other (m → mm).
+
+    A foot is the upright prism over the outline of its sole sites (their convex hull seen from
+    above, its vertex order taken once from the rest pose, so that a toe that bends keeps the
+    outline's order) from its lowest sole site up to its highest foot joint (the ankle).
+    Two feet whose height spans meet overlap by the separating-axis depth of their outlines
+    (:func:`~humanoid.geometry.convex_overlap`): a swing foot that passes through the planted
+    one, or two footprints on top of each other, is caught on the frame it happens, and a
+    swing foot that passes above the other's ankle is not."""
+    skeleton = posed.skeleton
+    (a, ma), (b, mb) = by_foot.items()
+    rest = skeleton.site_positions(*skeleton.rest_pose(), [sites[k] for k in (*ma, *mb)])[:, [0, 2]]
+
+    def outline(members, points):  # the members on the rest outline, in its order
+        hull = support_polygon(points)
+        return [members[int(np.argmin(np.linalg.norm(points - v, axis=-1)))] for v in hull]
+
+    oa, ob = outline(ma, rest[: len(ma)]), outline(mb, rest[len(ma):])
+    if len(oa) < 3 or len(ob) < 3:
+        return Check.of("feet.overlap", None, FEET_OVERLAP_TOL * 1e3, "mm",
+                        detail="a foot's sole sites make no outline (fewer than three off a line)")
+    joints = {side: sorted({skeleton.site(sites[k]).joint for k in m}) for side, m in by_foot.items()}
+    T = posed.times.size
+    depth = np.zeros(T)
+    for lo in range(0, T, _FEET_CHUNK):
+        hi = min(T, lo + _FEET_CHUNK)
+        pos = pos_all[lo:hi]
+        span = {}
+        for side, m in by_foot.items():
+            h_sites = heights_above(ground, pos[:, m])
+            h_joints = heights_above(ground, posed.world_pos[lo:hi][:, joints[side]])
+            span[side] = (h_sites.min(-1), np.maximum(h_sites.max(-1), h_joints.max(-1)))
+        meet = (span[a][0] <= span[b][1]) & (span[b][0] <= span[a][1])
+        if meet.any():
+            f = np.flatnonzero(meet)
+            depth[lo + f] = convex_overlap(pos[f][:, oa][..., [0, 2]], pos[f][:, ob][..., [0, 2]])
+    f = int(np.argmax(depth))
+    bad = np.flatnonzero(depth > FEET_OVERLAP_TOL)
+    detail = f"worst: frame {f}, the {a} and {b} feet {rounded(depth[f] * 1e3):.1f} mm into each other"
+    if bad.size:
+        detail += f"; over {FEET_OVERLAP_TOL * 1e3:g} mm in {bad.size} frames ({frame_list(bad)})"
+    return Check.of("feet.overlap", float(depth[f]) * 1e3, FEET_OVERLAP_TOL * 1e3, "mm", detail=detail)
 
 
 @dataclass(frozen=True)

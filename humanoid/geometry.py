@@ -153,6 +153,9 @@ def support_polygon(points) -> np.ndarray:
     return hull
 
 
+_TOUCH = 1e-12  # m: an overlap below this is two polygons touching, within the rounding of their coordinates
+
+
 def convex_overlap(a, b) -> np.ndarray:
     """How far pairs of convex polygons overlap: the shortest push that separates them (m), 0
     where they are apart or only touch.
@@ -190,7 +193,8 @@ def convex_overlap(a, b) -> np.ndarray:
     pb = np.einsum("...vd,...nd->...nv", b, normals)
     overlap = np.minimum(pa.max(-1) - pb.min(-1), pb.max(-1) - pa.min(-1))  # (the push either way)
     overlap = np.where(length > GEOM_TOL, overlap, np.inf)  # (a repeated vertex has no edge to separate along)
-    return np.maximum(overlap.min(-1), 0.0)
+    depth = overlap.min(-1)
+    return np.where(depth > _TOUCH, depth, 0.0)  # (polygons sharing an edge touch: rounding, not overlap)
 
 
 def _segment_distance(p, a, b) -> np.ndarray:

@@ -45,7 +45,8 @@ def test_planted_feet_pass_every_contact_check():
     rep = contact_checks(PosedClip(skel, standing(skel, 30)), all_contact(30))
     assert rep.passed, rep.to_table()
     assert {c.name for c in rep.checks} == {
-        "contact.height.left", "contact.drift.left", "contact.height.right", "contact.drift.right", "ground.penetration"
+        "contact.height.left", "contact.drift.left", "contact.height.right", "contact.drift.right", "ground.penetration",
+        "feet.overlap",
     }
     assert all(c.value == pytest.approx(0.0, abs=1e-9) for c in rep.checks)
     assert rep.figure("foot_skating_ratio").value == 0.0

@@ -159,9 +159,30 @@ def test_convex_overlap_is_the_shortest_separating_push(data):
     dirs = np.stack([np.cos(angles), np.sin(angles)], -1)
     if d == 0:
         assert not _intersect(a, b, shrink=1e-6)
+        assert _common_area(a, b) < 1e-9
     else:
-        assert all(_intersect(a, b + u * d * 0.99) for u in dirs)
+        # (both oracles: the crossing test misses interiors that meet along collinear edges, which
+        # float pushes of these round coordinates make; the clipped area does not)
+        assert all(_intersect(a, b + u * d * 0.99) or _common_area(a, b + u * d * 0.99) > 1e-12 for u in dirs)
         assert any(not _intersect(a, b + u * (d * 1.01 + 1e-6)) for u in dirs)
+
+
+def _common_area(a, b) -> float:
+    """The area both counter-clockwise convex polygons cover (Sutherland–Hodgman: ``b`` clipped by each edge of ``a``)."""
+    out = [np.asarray(p, float) for p in b]
+    for i in range(len(a)):
+        p, q = a[i], a[(i + 1) % len(a)]
+        pts, out = out, []
+        for j in range(len(pts)):
+            r, s = pts[j], pts[(j + 1) % len(pts)]
+            cr, cs = _cross(p, q, r), _cross(p, q, s)
+            if cr >= 0:
+                out.append(r)
+            if (cr >= 0) != (cs >= 0):
+                out.append(r + (s - r) * (cr / (cr - cs)))
+        if len(out) < 3:
+            return 0.0
+    return abs(_area(np.array(out)))
 
 
 def _area(p):

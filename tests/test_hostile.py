@@ -297,11 +297,14 @@ def test_a_signal_while_writing_leaves_nothing_behind(tmp_path, signum, code):
 
 def test_a_signal_while_computing_leaves_nothing_behind(tmp_path):
     env = dict(os.environ, HUMANOID_KERNELS="numpy")  # (no compile notice: the one line is the signal's)
-    proc = subprocess.Popen([sys.executable, "-m", "generators", "walk", "--steps", "400", "-q", "-o", "big.usda"],
-                            cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
-    time.sleep(1.5)  # (imports done, the walk being made)
-    proc.send_signal(signal.SIGTERM)
-    out, err = proc.communicate(timeout=120)
+    for wait in (1.5, 4.0, 8.0):  # (imports done, the walk being made: on a loaded machine imports take longer)
+        proc = subprocess.Popen([sys.executable, "-m", "generators", "walk", "--steps", "400", "-q", "-o", "big.usda"],
+                                cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+        time.sleep(wait)
+        proc.send_signal(signal.SIGTERM)
+        out, err = proc.communicate(timeout=120)
+        if proc.returncode != -signal.SIGTERM:  # (killed before the command set its handlers: try again, later)
+            break
     assert proc.returncode == 143, err
     assert err.strip().splitlines() == ["humanoid: interrupted (SIGTERM); nothing was written"]
     assert list(tmp_path.iterdir()) == []

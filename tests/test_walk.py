@@ -229,6 +229,7 @@ def test_foot_tracks_evaluate_as_their_numpy_definition(rig, case):
     result = generate_walk(plan, rig)
     for side, track in result.detail.tracks.items():
         assert np.any(track.lift != 0.0)
+        assert (np.abs(track.lateral).max() > 0.01) == (case == "arc")  # (the turn's swings bowed, and only they)
         t = np.linspace(track.stances[0].t_on - 0.5, track.stances[-1].t_off + 0.5, 4001)
         got, want = track.evaluate(t), _foot_pose_by_definition(track, t)
         assert np.array_equal(got.in_swing, want.in_swing) and np.any(got.in_swing) and not np.all(got.in_swing)
@@ -349,6 +350,8 @@ def _foot_pose_by_definition(track, t):
         tv = np.where(up, np.clip(tau / 0.7, 0, 1), np.clip((tau - 0.3) / 0.7, 0, 1))  # stairs: climb early, descend late
         pos[:, 1] += np.where(np.abs(rise) > _STEP_UP, rise * (10 * tv**3 - 15 * tv**4 + 6 * tv**5 - h5[:, 0]), 0.0)
         pos[:, 1] += np.sum(track.lift[a].T * lift_bumps(tau), axis=0)
+        if track.lateral is not None:  # the sideways bow: 64 τ³ (1 − τ)³ of the swing's (x, z)
+            pos[:, [0, 2]] += track.lateral[a] * (64.0 * tau**3 * (1.0 - tau) ** 3)[:, None]
         soft = tb["soft"][a]
         tp = np.where(soft, np.clip((tau - 0.2) / 0.8, 0, 1), tau)
         scale = np.where(soft, 0.8, 1.0) * T_sw[:, 0]

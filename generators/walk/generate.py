@@ -32,6 +32,7 @@ from humanoid.result import Keys, Result
 from humanoid.skeleton import Skeleton
 
 from .com_plan import preview_control, zmp_reference
+from .swing_paths import bow_swings
 from .tracks import FootTrack, foot_model
 from .upper_body import upper_body_keys
 
@@ -289,6 +290,7 @@ def generate_walk(plan, skeleton: Skeleton, options: WalkOptions | None = None) 
             toe_off_pitch=opts.toe_off_pitch,
         )
 
+    tracks = bow_swings(tracks)  # (swings along the turn, around the planted foot)
     terrain = walk_ground(plan, skeleton)
     contacts, ground = _contact_schedule(tracks, rows, t)
     support_height = _support_height(contacts, ground)
@@ -465,15 +467,10 @@ def _check_soles(plan, skel) -> None:
     soles that overlap: the convex outline of each foot's sole sites, placed on its
     footprint, by more than :data:`SOLE_OVERLAP_TOLERANCE`."""
     from generators.footsteps import FootprintError
-    from humanoid.geometry import convex_overlap, support_polygon
+    from humanoid.geometry import convex_overlap
 
     fps = plan.footprints
-    world_rot, world_pos = skel.rest_pose()
-    local = {}
-    for side in ("left", "right"):
-        m = foot_model(skel, side)
-        soles = skel.site_positions(world_rot, world_pos, m.sole_sites) - (world_pos[m.ankle] - m.ankle_off)
-        local[side] = support_polygon(soles[:, [0, 2]])  # (x, z) about the footprint's point, at heading 0
+    local = {side: foot_model(skel, side).outline for side in ("left", "right")}  # (x, z) about the footprint's point
     n = max(len(local["left"]), len(local["right"]))
     pad = {s: np.vstack((v, np.repeat(v[-1:], n - len(v), 0))) for s, v in local.items()}  # (repeats: no edge)
     shape = np.stack([pad[f.side] for f in fps])  # (N, n, 2)

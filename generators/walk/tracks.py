@@ -35,9 +35,10 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from humanoid import compiled, quat
+from humanoid.geometry import support_polygon
 from humanoid.skeleton import Skeleton
 
-__all__ = ["FootModel", "Stance", "FootTrack", "foot_model", "FootPose", "lift_bumps"]
+__all__ = ["FootModel", "Stance", "FootTrack", "foot_model", "FootPose", "lift_bumps", "side_bump"]
 
 FOOT_FLAT_AT = 0.08 / 0.60  # of the stance
 _STEP_UP = 0.02  # metres: a height change above this is a stair, not uneven ground
@@ -59,6 +60,13 @@ def lift_bumps(tau) -> np.ndarray:
     """The early and mid-swing lift shapes at swing phases ``tau``, ``(2, ...)``: the ankle
     rises by ``lift[k] @ lift_bumps(tau)`` over swing ``k``."""
     return np.stack([_bump(tau, a, b) for a, b in _BUMPS])
+
+
+def side_bump(tau) -> np.ndarray:
+    """The shape of a swing's sideways bow: ``64 τ³ (1 − τ)³``, 1 at mid-swing, with zero value,
+    slope and curvature at both ends (the ankle's path stays C² into the stances)."""
+    tau = np.asarray(tau, dtype=np.float64)
+    return 64.0 * (tau * (1.0 - tau)) ** 3
 
 
 def _ry(h) -> np.ndarray:
@@ -92,6 +100,7 @@ class FootModel:
     heel_line: tuple  # names of the sole sites on the heel's transverse contact line
     thigh: float
     shank: float
+    outline: np.ndarray  # (K, 2): the sole's convex outline (x, z) about the anchor, heading 0, in order
 
     @property
     def leg_length(self) -> float:
@@ -129,6 +138,7 @@ def foot_model(skeleton: Skeleton, side: str) -> FootModel:
         heel_line=tuple(s.name for s, p in zip(soles, sole_world) if abs(p[2] - heel_world[2]) < 1e-3),
         thigh=float(np.linalg.norm(world_pos[knee] - world_pos[hip])),
         shank=float(np.linalg.norm(world_pos[ankle] - world_pos[knee])),
+        outline=support_polygon((sole_world - anchor)[:, [0, 2]]),
     )
 
 
@@ -168,6 +178,9 @@ class FootTrack:
     lift: np.ndarray  # (n_stances - 1, 2): early and mid-swing lift of each swing, metres
     heel_strike_pitch: float = np.radians(18.0)
     toe_off_pitch: float = np.radians(55.0)
+    #: (n_stances - 1, 2) or None: each swing's sideways bow (x, z), metres, at mid-swing; the
+    #: ankle is moved by ``lateral[k] · side_bump(τ)`` (:mod:`generators.walk.swing_paths`)
+    lateral: np.ndarray | None = None
 
     @classmethod
     def build(cls, model: FootModel, footprints, start: float, end: float, *, lift=(0.0, 0.0), stride=None, **kw) -> "FootTrack":
@@ -258,6 +271,10 @@ class FootTrack:
             tb["roll_out"], self.lift, _BUMP_SCALE, _BUMPS, m.ankle_off, m.heel_off, m.mtp_off, self.heel_strike_pitch,
             self.toe_off_pitch, _STEP_UP,
         )
+        if self.lateral is not None:  # the swings' sideways bows (zero value, slope and curvature at both ends)
+            sw = in_swing
+            k = np.searchsorted(tb["on"], t[sw], side="right") - 1
+            pos[np.ix_(sw, [0, 2])] += self.lateral[k] * side_bump(phase[sw])[:, None]
         foot_rot = quat.mul(_ry(heading), _rx(-pitch))
         toe_rot = _rx(pitch - toe_pitch)  # local rotation of the toe joint relative to the rear foot
         return FootPose(pos, foot_rot, toe_rot, pitch, in_swing, phase)

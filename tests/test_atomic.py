@@ -1,0 +1,109 @@
+"""humanoid.atomic: a stop signal never cuts a step that must be whole (a temporary file made and
+recorded, the outputs renamed), even with other threads in the process to take the signal."""
+
+from __future__ import annotations
+
+import os
+import signal
+import threading
+
+import pytest
+
+from humanoid.atomic import Interrupted, Outputs, _held, interrupts, replacing
+
+
+def _signal_self(signum=signal.SIGINT):
+    os.kill(os.getpid(), signum)
+
+
+def test_a_signal_inside_a_held_step_is_raised_when_it_ends():
+    done = []
+    with interrupts(), pytest.raises(Interrupted) as caught:
+        with _held():
+            _signal_self(signal.SIGTERM)
+            for _ in range(1000):  # (bytecodes enough for Python to run its handler)
+                pass
+            done.append("the step finished")
+    assert done == ["the step finished"]
+    assert caught.value.signum == signal.SIGTERM
+
+
+def test_a_signal_taken_by_another_thread_still_waits_for_the_step():
+    # the kernel hands a process signal to any thread that does not block it; Python runs the
+    # handler in the main thread all the same: the hold must not rely on the signal mask
+    stop = threading.Event()
+    worker = threading.Thread(target=stop.wait)
+    worker.start()
+    try:
+        done = []
+        with interrupts(), pytest.raises(Interrupted):
+            with _held():
+                signal.pthread_sigmask(signal.SIG_BLOCK, [signal.SIGINT])
+                try:
+                    _signal_self()
+                    for _ in range(100_000):
+                        pass
+                finally:
+                    signal.pthread_sigmask(signal.SIG_UNBLOCK, [signal.SIGINT])
+                for _ in range(1000):
+                    pass
+                done.append("whole")
+        assert done == ["whole"]
+    finally:
+        stop.set()
+        worker.join()
+
+
+def test_outside_a_held_step_a_signal_is_raised_at_once(tmp_path):
+    with interrupts(), pytest.raises(Interrupted):
+        _signal_self()
+        for _ in range(100_000):
+            pass
+        pytest.fail("not interrupted")
+
+
+def test_a_signal_while_outputs_are_renamed_says_they_were_written(tmp_path, monkeypatch):
+    import humanoid.atomic as atomic
+
+    outs = Outputs([])
+    for name in ("a.usda", "b.json"):
+        outs.add(tmp_path / name, name)
+    real = atomic._install
+    calls = []
+
+    def install(tmp, target):  # the signal comes while the first output is being renamed
+        calls.append(target.name)
+        if len(calls) == 1:
+            _signal_self()
+            for _ in range(1000):
+                pass
+        real(tmp, target)
+
+    monkeypatch.setattr(atomic, "_install", install)
+    with interrupts(), pytest.raises(Interrupted) as caught:
+        with outs.writing() as tmp:
+            tmp[tmp_path / "a.usda"].write_text("a")
+            tmp[tmp_path / "b.json"].write_text("b")
+    assert calls == ["a.usda", "b.json"]  # (both renamed: the step was not cut between them)
+    assert caught.value.written
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.usda", "b.json"]
+
+
+def test_a_signal_while_writing_leaves_nothing(tmp_path):
+    outs = Outputs([])
+    outs.add(tmp_path / "a.usda", "-o")
+    with interrupts(), pytest.raises(Interrupted) as caught:
+        with outs.writing() as tmp:
+            tmp[tmp_path / "a.usda"].write_text("partial")
+            _signal_self()
+            for _ in range(100_000):
+                pass
+    assert not caught.value.written
+    assert list(tmp_path.iterdir()) == []
+    with interrupts(), pytest.raises(Interrupted):
+        with replacing(tmp_path / "b.txt") as t:
+            t.write_text("partial")
+            _signal_self()
+            for _ in range(100_000):
+                pass
+    assert list(tmp_path.iterdir()) == []
