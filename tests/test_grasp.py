@@ -17,6 +17,7 @@ from generators.grasp import objects
 from generators.grasp import GraspTiming, UnreachableError, generate_grasp, grasp_checks, minimum_jerk
 from generators.grasp.hand import hand_model
 from humanoid import quat
+from humanoid.clearance import body_capsules
 from humanoid.geometry import polygon_signed_distance, support_polygon
 
 
@@ -69,12 +70,69 @@ def _clearance(mesh, pts, rad):
     return d.reshape(pts.shape[:-1]) - rad
 
 
+#: How far (m) the arm may press into the body's capsule model: the report's tolerance (BODY_TOL in
+#: generators/grasp/body.py, argued there), restated here so that a change to it is a change to a test.
+BODY_PRESS = 0.005
+#: The skinned upper arm's and forearm's radii at their ends, fractions of the stature (humanoid.skin).
+_UPPER_ARM_R, _FOREARM_R = (0.030, 0.022), (0.023, 0.016)
+
+
+def _arm_samples(skel, world_rot, world_pos, side, samples=9):
+    """Points ``(F, P, 3)`` on the reaching arm's axes, their radii ``(P,)`` and which are the upper arm's
+    ``(P,)``: the upper arm from a third of the way down (the rest belongs to the shoulder, which always
+    meets the trunk), the forearm, and every bone of the hand to the fingertip sites."""
+    H = skel.stature()
+    sh, el, wr = (world_pos[:, skel.index(f"{side[0]}_{n}")] for n in ("shoulder", "elbow", "radiocarpal"))
+    u = np.linspace(1.0 / 3.0, 1.0, samples)
+    v = np.linspace(0.0, 1.0, samples)
+    upper = sh[:, None] + (el - sh)[:, None] * u[:, None]
+    fore = el[:, None] + (wr - el)[:, None] * v[:, None]
+    hand, r_hand, _, _ = _capsules(skel, world_rot, world_pos, side, samples=samples)
+    pts = np.concatenate((upper, fore, hand), 1)
+    rad = np.concatenate((H * (_UPPER_ARM_R[0] + u * (_UPPER_ARM_R[1] - _UPPER_ARM_R[0])),
+                          H * (_FOREARM_R[0] + v * (_FOREARM_R[1] - _FOREARM_R[0])), r_hand))
+    return pts, rad, np.arange(pts.shape[1]) < samples
+
+
+def _arm_body_clearance(skel, world_rot, world_pos, side):
+    """The smallest surface distance (m, negative inside) over frames between the reaching arm and the rest
+    of the body's capsule model (humanoid.clearance.body_capsules: only where its capsules are, posed
+    by its own joint frames), point by point: each arm point's distance from each body capsule's axis
+    segment, less both radii. The upper arm is not measured against the torso (reaching across the
+    chest it lies against it), as the report does not. Returns the value and (frame, body part)."""
+    p = f"{side[0]}_"
+    caps = body_capsules(skel).without([p + "upper_arm", p + "forearm", p + "hand"])
+    ends = caps.ends(world_rot, world_pos)  # (F, C, 2, 3)
+    pts, rad, is_upper = _arm_samples(skel, world_rot, world_pos, side)
+    skip = is_upper[:, None] & np.array([q == "torso" for q in caps.parts])[None]
+    worst, where = np.inf, None
+    for f0 in range(0, pts.shape[0], 32):
+        a, b = ends[f0:f0 + 32, None, :, 0], ends[f0:f0 + 32, None, :, 1]  # (f, 1, C, 3)
+        x = pts[f0:f0 + 32, :, None]  # (f, P, 1, 3)
+        d = b - a
+        t = np.clip(np.sum((x - a) * d, -1) / np.maximum(np.sum(d * d, -1), 1e-12), 0.0, 1.0)
+        r = caps.radii[:, 0] + t * (caps.radii[:, 1] - caps.radii[:, 0])
+        gap = np.linalg.norm(x - (a + t[..., None] * d), axis=-1) - r - rad[:, None]
+        gap = np.where(skip[None], np.inf, gap)
+        k = np.unravel_index(np.argmin(gap), gap.shape)
+        if gap[k] < worst:
+            worst, where = float(gap[k]), (f0 + int(k[0]), caps.parts[k[2]])
+    return worst, where
+
+
+def _assert_arm_out_of_body(result, world_rot, world_pos):
+    worst, (frame, part) = _arm_body_clearance(result.clip.skeleton, world_rot, world_pos, result.side)
+    assert worst >= -BODY_PRESS, f"the {result.side} arm enters the {part} by {-worst * 1000:.1f} mm, frame {frame}"
+    return worst
+
+
 def _assert_body_is_sound(result):
-    """Balance, limits and planted feet over the whole grasp (reach to return)."""
+    """Balance, limits, planted feet and the arm out of the body over the whole grasp (reach to return)."""
     clip = result.clip
     skel = clip.skeleton
     frames = _grasp_frames(result)
     world_rot, world_pos = _world(clip[frames])
+    _assert_arm_out_of_body(result, world_rot, world_pos)
     soles = skel.site_positions(world_rot, world_pos, skel.sites_of("sole"))
     com = skel.center_of_mass(world_rot, world_pos)
     inside = [float(polygon_signed_distance(com[i], support_polygon(soles[i]))) for i in range(len(frames))]
@@ -373,6 +431,18 @@ def test_cli_writes_clip_object_and_report(rig, tmp_path, capsys):
     targets = [t.GetPrim().GetPath() for b in cache.ComputeSkelBindings(root, Usd.PrimDefaultPredicate)
                for t in b.GetSkinningTargets()]
     assert stage.GetPrimAtPath("/Humanoid/Object").GetPath() not in targets
+    # the arm out of the body as usd-core poses the written skeleton, at every time code
+    query = cache.GetSkelQuery(UsdSkel.Skeleton(stage.GetPrimAtPath("/Humanoid/Skeleton")))
+    assert [str(j) for j in query.GetJointOrder()] == list(rig.joint_paths)
+    codes = np.arange(int(stage.GetStartTimeCode()), int(stage.GetEndTimeCode()) + 1)
+    mats = np.array([np.array(query.ComputeJointWorldTransforms(UsdGeom.XformCache(Usd.TimeCode(float(c)))))
+                     for c in codes])  # (F, J, 4, 4), row vectors
+    assert UsdGeom.GetStageMetersPerUnit(stage) == 1.0 and UsdGeom.GetStageUpAxis(stage) == "Y"
+    w_rot = quat.from_matrix(np.swapaxes(mats[..., :3, :3], -1, -2))
+    w_pos = mats[..., 3, :3]
+    worst, where = _arm_body_clearance(rig, w_rot, w_pos, "right")
+    assert worst >= -BODY_PRESS, (worst, where)
+    assert report["checks"] and any(c["name"] == "body.arm_clearance" and c["passed"] for c in report["checks"])
     assert list(tmp_path.iterdir()) == sorted([out, rep]) or set(tmp_path.iterdir()) == {out, rep}  # no temp files
 
 

@@ -317,16 +317,59 @@ def test_a_penetrating_arm_fails_and_the_skin_agrees(rig):
 
 
 def test_normal_grasps_keep_the_arm_out_of_the_body(rig):
-    """The reach to a point in front (the first test grasp) keeps the arm off the body."""
+    """The reach to a point in front (the first test grasp) keeps the arm off the body: the report's check."""
     result = generate_grasp(np.array([0.15, 1.1, 0.40]), rig, grasp="power", hand="left")
-    fig = {f.name: f for f in grasp_report(result).figures}["body_clearance"]
-    assert fig.passed and fig.value >= -10.0
+    check = grasp_report(result).check("body.arm_clearance")
+    assert check.passed and check.op == ">=" and check.limit == -5.0 and check.value >= -5.0
 
 
 def grasp_report(result):
     from generators.grasp import grasp_checks
 
     return grasp_checks(result)
+
+
+def _plain_swivel(monkeypatch):
+    """The reach's elbow left where the plain interpolation puts it (no swivel round the body)."""
+    from generators.grasp import generate as gen
+
+    monkeypatch.setattr(gen, "_avoid_swivel", lambda taus, clear_at: None)
+
+
+def _usual_postures_only(monkeypatch):
+    """No wider posture search when every usual posture puts the arm into the body."""
+    from generators.grasp import generate as gen
+
+    usual = gen._posture_grid
+    monkeypatch.setattr(gen, "_posture_grid", lambda st, wide=False: usual(st))
+
+
+# each ablation of the body avoidance, and a grasp that then goes into the body: the cylinder at the left
+# (the forearm 6 cm into the belly mid-reach), the ball on the floor (the upper arm 4 cm into the thigh)
+ABLATIONS = {
+    "no swivel": (_plain_swivel, ["--cylinder", "0.035", "0.2", "--pose", "0.25", "0.95", "0.40", "--hand", "left"]),
+    "usual postures only": (_usual_postures_only, ["--sphere", "0.05", "--pose", "-0.15", "0.06", "0.40", "--hand", "right"]),
+}
+
+
+@pytest.mark.parametrize("name", sorted(ABLATIONS))
+def test_without_the_body_avoidance_the_check_fails_and_the_command_exits_1(name, monkeypatch, tmp_path, capfd):
+    ablate, argv = ABLATIONS[name]
+    out = tmp_path / "g.usda"
+    rc, err = _run(argv, out, capfd)
+    assert rc == 0 and out.exists(), err  # with it: the grasp passes
+    out.unlink()
+    ablate(monkeypatch)
+    rc, err = _run(argv, out, capfd)
+    assert rc == 1 and "fails its checks: body.arm_clearance" in err, err
+    assert err.count("\n") == 0 and not list(tmp_path.iterdir())
+    rep = tmp_path / "g.json"
+    rc = main(["grasp", *argv, "-o", str(out), "--no-skin", "-q", "--keep-failed", "--report", str(rep)])
+    assert rc == 1 and out.exists()
+    import json
+
+    check = next(c for c in json.loads(rep.read_text())["checks"] if c["name"] == "body.arm_clearance")
+    assert not check["passed"] and check["value"] < -20.0, check
 
 
 def test_clearance_of_two_capsules_is_their_gap():

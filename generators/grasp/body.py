@@ -18,11 +18,21 @@ from humanoid.clearance import Capsules, body_capsules, clearance, point_clearan
 
 from . import hand as hd
 
-__all__ = ["BodyModel", "BODY_TOL", "TARGET_MARGIN"]
+__all__ = ["BodyModel", "BODY_MARGIN", "BODY_TOL", "TARGET_MARGIN"]
 
-#: The reaching arm may press this far (m) into the body's capsule model: soft tissue gives, and the
-#: capsules lie within 14 mm of the skinned body's surface (the torso's; the limbs' within 7 mm).
-BODY_TOL = 0.010
+#: The reaching arm may press this far (m) into the body's capsule model, and no farther (the grasp's
+#: check ``body.arm_clearance``). Why 5 mm: measured on :mod:`humanoid.skin`'s vertices at rest, the
+#: capsules follow the skinned arm to 3.4 mm (the skin outside) and the thigh exactly, but the torso
+#: only to ±13 mm and the pelvis to −11..+24 mm, so 5 mm into the model is, on the skin, anything from
+#: a gap to a light press; and where a forearm rests on a thigh or a belly the soft tissue of both
+#: (skin and subcutaneous fat, of the order of a centimetre) gives by a few millimetres under the
+#: arm's own weight. Much deeper and the skinned arm visibly sinks into the limb it lies on. The
+#: generator keeps the arm :data:`BODY_MARGIN` outside instead, so the check has 9 mm to spare.
+BODY_TOL = 0.005
+#: Where it can, the generator keeps the reaching arm this far (m) off the body's capsule model, at the
+#: grasp and on every frame of the reach (the smoothing of the elbow's swivel and the balance's last
+#: shifts move it by a millimetre or two).
+BODY_MARGIN = 0.004
 #: A target point must be at least this far (m) outside the body at the start: the palm's centre goes
 #: to it, and the hand around that point is 3 cm thick (palm and curled fingers).
 TARGET_MARGIN = 0.03

@@ -11,7 +11,10 @@ Data flow::
                               brings the shoulder within comfortable reach of the wrist target
                            ─► arm IK at the grasp (bounded Levenberg–Marquardt on the rotation
                               vectors of clavicle, shoulder, elbow and wrist: joint limits hold
-                              by construction; the elbow's swivel is pulled down and out)
+                              by construction; the elbow's swivel is pulled down and out); the
+                              solutions whose arm (hand included) keeps out of the body's capsule
+                              model first, a wider posture grid (deeper stoop, more twist) if the
+                              usual one has none (body.BodyModel)
                            ─► fingers close on the surface joint by joint (hand.close_digits)
                            ─► frames: the reference point on a minimum-jerk path ending along
                               the approach direction; the posture eased in slightly ahead of it
@@ -19,7 +22,10 @@ Data flow::
                               closed-form IK (_arm_analytic: the forearm twist and the wrist eased
                               from the start's to the grasp's, the elbow's swivel direction eased
                               in the trunk's frame, the chain shoulder → elbow → reference point
-                              solved exactly, so forward kinematics reproduces the path); the
+                              solved exactly, so forward kinematics reproduces the path); where
+                              that brings the arm into the body, the elbow swivelled out of it
+                              frame by frame (_avoid_swivel: the cheapest smooth path through
+                              a grid of swivels measured on every frame); the
                               centre of mass kept on a straight line between its balanced start
                               and end; hold; release; the reach played back.
 
@@ -47,7 +53,7 @@ from humanoid.skeleton import Skeleton
 
 from . import hand as hd
 from . import envelope
-from .body import BODY_TOL, TARGET_MARGIN, BodyModel
+from .body import BODY_MARGIN, BODY_TOL, TARGET_MARGIN, BodyModel
 from .objects import SurfaceField
 
 __all__ = [
@@ -80,6 +86,8 @@ _LEAN_JOINTS = ("vl5", "vl3", "vl1", "vt10", "vt6", "vt1")
 _TWIST_JOINTS = ("vl1", "vt10", "vt6", "vt1")
 _HEAD_JOINTS = ("vc4", "vc2", "skullbase")
 _SPINE_MAX = 13.5 * _DEG  # per joint and axis: the rig allows ±15°
+#: The hanging free hand's fingertips stay this far (m) above the ground.
+_FREE_HAND_FLOOR = 0.02
 #: The posture (lean, squat, twist, the centre of mass's path) is complete at this fraction of the reach.
 _POSTURE_LEAD = 0.8
 
@@ -232,6 +240,12 @@ class _Body:
         self.soles = skel.sites_of("sole")
         self.upper = {s: float(skel.bone_lengths[self.arm[s][3]]) for s in self.arm}
         self.fore = {s: float(skel.bone_lengths[self.arm[s][4]]) for s in self.arm}
+        w_rot, w_pos = skel.rest_pose()
+        self.hand_length = {}
+        for s in self.arm:  # the wrist to the farthest fingertip
+            tips = [t for t in skel.sites_of("fingertip") if hanim.side_of(t.name) == s]
+            far = skel.site_positions(w_rot, w_pos, tips) - w_pos[self.arm[s][4]] if tips else np.zeros((1, 3))
+            self.hand_length[s] = float(np.max(np.linalg.norm(far, axis=-1)))
         self._collision = {}
 
     def collision(self, side: str):
@@ -475,7 +489,7 @@ def _half_twist_max(theta, y_max, steps: int = 24) -> np.ndarray:
 
 
 def _arm_analytic(body: _Body, side: str, local, root, target, reference, pole_local, sc_rv, *, hand_rot=None,
-                  twist=None, wrist_rv=None, iterations: int = 40):
+                  twist=None, wrist_rv=None, swivel=None, iterations: int = 40):
     """Closed-form arm IK for T frames at once.
 
     The sternoclavicular takes ``sc_rv (T, 3)``; the elbow bends towards ``pole_local`` (a
@@ -489,7 +503,9 @@ def _arm_analytic(body: _Body, side: str, local, root, target, reference, pole_l
     ``hand_rot (T, 4)``: the roll about the forearm goes to the twist, the rest to the wrist
     (fixed-point iteration on the wrist target when a limit clips the wrist); with ``hand_rot`` and
     ``twist`` both given the twist is kept and only the wrist turns the hand to ``hand_rot``.
-    Every angle is clipped to the limits (continuously).
+    ``swivel (T,)`` (rad) turns the bend's plane about the shoulder → target line away from the
+    pole (right-handed about that line), the elbow's swivel angle. Every angle is clipped to the
+    limits (continuously).
 
     Returns the rotation vectors ``(T, 12)`` of sternoclavicular, shoulder, elbow and wrist (the
     layout of :meth:`_Arm.locals`), the half twist ``(T,)`` and the distance ``(T,)`` by which
@@ -539,6 +555,8 @@ def _arm_analytic(body: _Body, side: str, local, root, target, reference, pole_l
         w_loc = np.array([0.0, -a, 0.0]) + quat.rotate(_rx(theta), c)  # shoulder → reference point, frame B
         e_loc = np.broadcast_to([0.0, 0.0, -1.0], w_loc.shape)  # the bend's side, turned towards the pole
         f = pole - np.sum(pole * u, -1, keepdims=True) * u
+        if swivel is not None:
+            f = np.cos(swivel)[:, None] * f + np.sin(swivel)[:, None] * np.cross(u, f)
         B = _frame_rotation_batch(w_loc, e_loc, u, f)
         upper = quat.mul(B, _ry(-half))
         q_el = quat.mul(quat.mul(_ry(half), _rx(theta)), _ry(half))
@@ -798,24 +816,37 @@ def _balance(body: _Body, st: _Start, local, root, arm_fn=None, iterations: int 
     return root, inside, world_rot, world_pos
 
 
-def _posture_grid(st: _Start):
-    lean = np.arange(0, 101, 10) * _DEG
+def _posture_grid(st: _Start, wide: bool = False):
+    """Trunk lean, squat depth and trunk twist of the posture search; ``wide``: the deep stoop (lean to 140°)
+    and the trunk turned to 60°, searched when no posture of the usual grid keeps the arm out of the body
+    (a floor pick: the shoulder over the knee, the upper arm must hang in front of it)."""
+    lean = np.arange(0, 141 if wide else 101, 10) * _DEG
     squat = np.arange(0.0, 0.451, 0.05)
-    twist = np.array([-40, -20, 0, 20, 40]) * _DEG
+    twist = np.array([-60, -40, -20, 0, 20, 40, 60] if wide else [-40, -20, 0, 20, 40]) * _DEG
     L, S, W = np.meshgrid(lean, squat, twist, indexing="ij")
     return L.ravel(), S.ravel(), W.ravel()
 
 
 def _arm_hang(body: _Body, side: str, local, root, wrist_targets=None):
-    """The free arm hangs: its shoulder turned so the upper arm points down in the world."""
+    """The free arm hangs: its shoulder turned so the upper arm points down in the world, and, where the
+    hand would then come within :data:`_FREE_HAND_FLOOR` of the ground (a deep stoop), the elbow bent
+    just enough to keep it up."""
     skel = body.skel
-    world_rot, _ = skel.fk(local, root)
+    world_rot, world_pos = skel.fk(local, root)
     j = body.arm[side][2]
     parent = world_rot[..., skel.parents[j], :]
     lo, hi = _bounds(skel, [j])
     want = quat.mul(quat.conj(parent), np.broadcast_to(_ry(0.0), parent.shape))
     rv = np.clip(_rotvec_rel(skel, j, want), lo[0], hi[0])
     local[..., j, :] = _from_rotvec_rel(skel, j, rv)
+    el = body.arm[side][3]
+    below = body.fore[side] + body.hand_length[side]  # the forearm and hand, straight down from the elbow
+    room = world_pos[..., j, 1] - body.upper[side] - _FREE_HAND_FLOOR - 0.01
+    bend = -np.arccos(np.clip(room / below, 0.0, 1.0))  # the elbow's flexion (negative: bent)
+    lo_e, hi_e = _bounds(skel, [el])
+    rv_e = _rotvec_rel(skel, el, local[..., el, :])  # as it was, unless it must bend more
+    rv_e[..., 0] = np.clip(np.minimum(rv_e[..., 0], bend), lo_e[0, 0], hi_e[0, 0])
+    local[..., el, :] = _from_rotvec_rel(skel, el, rv_e)
 
 
 # ====================================================================== the generator
@@ -1065,10 +1096,25 @@ def _start_arm_x(body: _Body, st: _Start, side: str) -> np.ndarray:
     return _rotvec_rel(body.skel, var, st.local[var]).ravel()
 
 
-def _choose(body: _Body, st: _Start, side: str, model: hd.HandModel, cands, aim, shoulder0) -> dict:
-    """Pick the grasp candidate and posture of least effort whose arm IK reaches exactly."""
+def _choose(body: _Body, st: _Start, side: str, model: hd.HandModel, cands, aim, shoulder0) -> list:
+    """The grasp solutions (candidate, posture, arm) of least effort whose arm IK reaches exactly, the
+    best first; the arm at the grasp out of the body first (a wider posture search if the usual one has
+    none)."""
+    options = _choose_in(body, st, side, model, cands, aim, shoulder0, wide=False)
+    if options[0]["inside"] > 0.0:
+        try:
+            wide = _choose_in(body, st, side, model, cands, aim, shoulder0, wide=True)
+        except UnreachableError:
+            return options
+        if wide[0]["inside"] < options[0]["inside"]:
+            return wide
+    return options
+
+
+def _choose_in(body: _Body, st: _Start, side: str, model: hd.HandModel, cands, aim, shoulder0, wide: bool) -> list:
+    """:func:`_choose` over one posture grid."""
     skel = body.skel
-    lean, squat, twist = _posture_grid(st)
+    lean, squat, twist = _posture_grid(st, wide)
     N = lean.shape[0]
     local = _posture_locals(body, st, lean, twist)
     root = np.broadcast_to(st.root, (N, 3)).copy()
@@ -1090,6 +1136,11 @@ def _choose(body: _Body, st: _Start, side: str, model: hd.HandModel, cands, aim,
     legs = [body.feet[s].hip for s in body.feet] + [body.feet[s].knee for s in body.feet] + [body.feet[s].ankle for s in body.feet]
     leg_ok = np.all(_excess(skel, local, legs) < 1e-9, axis=(-1, -2))
     balance_ok = inside <= -_COM_MARGIN + 0.005
+    # the free arm hangs: in a deep stoop its fingers must stay off the floor
+    other = "left" if side == "right" else "right"
+    tips = [t for t in skel.sites_of("fingertip") if hanim.side_of(t.name) == other]
+    free_low = np.min(skel.site_positions(w_rot, w_pos, tips)[..., 1], axis=-1) if tips else np.inf
+    balance_ok = balance_ok & (free_low >= _FREE_HAND_FLOOR)
     # postures whose arm (pointed at the target) would pass through the trunk or a thigh come last
     collide = body.collision(side)
     arm_in = collide.arm_clearance(w_rot, w_pos, parts=collide.arm_parts(("upper_arm", "forearm")))[0] < -BODY_TOL
@@ -1124,7 +1175,6 @@ def _choose(body: _Body, st: _Start, side: str, model: hd.HandModel, cands, aim,
     j = body.arm[side]
     collide = body.collision(side)
     chosen = None
-    upper_parts = collide.arm_parts(("upper_arm", "forearm"))
     lateral = np.array([np.cos(st.heading), 0.0, -np.sin(st.heading)]) * (1.0 if side == "left" else -1.0)
     # the elbow's usual preference first; if every solution then puts the upper arm or the forearm into
     # the body, once more with the elbow held out to the side
@@ -1154,18 +1204,17 @@ def _choose(body: _Body, st: _Start, side: str, model: hd.HandModel, cands, aim,
                 if elbow == "out":
                     break
                 raise _unreachable(body, st, side, cands, aim, shoulder0, sh, leg_ok & balance_ok, arm_len)
-        # the arm at the grasp must keep out of the body: a solution whose upper arm or forearm enters it
-        # ranks behind every one that does not (by how deep it goes)
+        # the arm at the grasp must keep out of the body: a solution whose arm (hand included) comes nearer it
+        # than the margin ranks behind every one that does not (by how far it is short of it)
         loc_s = np.array([loc_b[r[0]] for r in ok])
         loc_s[:, [j[0], j[2], j[3], j[4]]] = np.array([r[5].locals(r[1]) for r in ok])
         w_rot_s, w_pos_s = skel.fk(loc_s, root_b[[r[0] for r in ok]])
-        inside = np.maximum(-collide.arm_clearance(w_rot_s, w_pos_s, parts=upper_parts)[0], 0.0)
-        order = sorted(range(len(ok)), key=lambda n: (inside[n] > BODY_TOL, inside[n] if inside[n] > BODY_TOL else 0.0,
-                                                       best[ok[n][0]][0] + 0.05 * ok[n][4]))
+        inside = np.maximum(BODY_MARGIN - collide.arm_clearance(w_rot_s, w_pos_s)[0], 0.0)
+        order = sorted(range(len(ok)), key=lambda n: (inside[n], best[ok[n][0]][0] + 0.05 * ok[n][4]))
         ranked = [(ok[n], inside[n]) for n in order]
         if chosen is None or ranked[0][1] < chosen[0][1]:
             chosen = ranked
-        if chosen[0][1] <= BODY_TOL:
+        if chosen[0][1] <= 0.0:
             break
 
     def option(r):
@@ -1181,8 +1230,8 @@ def _choose(body: _Body, st: _Start, side: str, model: hd.HandModel, cands, aim,
                 "errors": (e_pos, e_pri)}
 
     # the best first, then the others as clear of the body (the hand tries them in turn if its fingers
-    # would not close on the object)
-    return [option(r) for r, inside in chosen if inside <= max(BODY_TOL, chosen[0][1])]
+    # would not close on the object): those whose arm at least keeps out of it
+    return [{**option(r), "inside": float(inside)} for r, inside in chosen if inside <= max(chosen[0][1], BODY_MARGIN)]
 
 
 def _excess(skel: Skeleton, local, joints) -> np.ndarray:
@@ -1327,6 +1376,7 @@ def _frames(body: _Body, st: _Start, side: str, model: hd.HandModel, arm: _Arm, 
                                 x_final[None, :3], hand_rot=end_rot[None], twist=np.array([tw1]),
                                 wrist_rv=x_final[None, 9:], iterations=10)
     x_end = x_end[0]
+    collide = body.collision(side)
     start_hand = [_rotvec_rel(skel, list(d.joints), st.local[list(d.joints)]) for d in model.digits]
 
     def reach_frames(taus):
@@ -1356,9 +1406,10 @@ def _frames(body: _Body, st: _Start, side: str, model: hd.HandModel, arm: _Arm, 
         oj = body.arm[other][2]
         hang = np.array(post["local"][None])
         _arm_hang(body, other, hang, post["root"][None])
-        rv0 = _rotvec_rel(skel, oj, st.local[oj])
-        rv1 = _rotvec_rel(skel, oj, hang[0, oj])
-        local[:, oj] = _from_rotvec_rel(skel, oj, rv0 + m_post[:, None] * (rv1 - rv0))
+        for jo in (oj, body.arm[other][3]):  # its shoulder and elbow
+            rv0 = _rotvec_rel(skel, jo, st.local[jo])
+            rv1 = _rotvec_rel(skel, jo, hang[0, jo])
+            local[:, jo] = _from_rotvec_rel(skel, jo, rv0 + m_post[:, None] * (rv1 - rv0))
         # fingers: start → preshape
         for d, a, b in zip(model.digits, start_hand, cand.preshape):
             rv = a[None] + m_fing[:, None, None] * (b - a)[None]
@@ -1372,14 +1423,33 @@ def _frames(body: _Body, st: _Start, side: str, model: hd.HandModel, arm: _Arm, 
         # the hand turns in the joints: forearm twist and wrist from the start's to the grasp's
         twist = tw0 + m_rot * (tw1 - tw0)
         wrist_rv = x_start[None, 9:] + m_rot[:, None] * (x_end[9:] - x_start[9:])[None]
+        j = body.arm[side]
+        arm_joints = [j[0], j[2], j[3], j[4]]
+
+        def arm_at(local, root, swivel, copies=1):
+            """The reach's arm with the elbow swivelled by ``swivel (copies·T,)``, into ``copies`` copies of the frames."""
+            rep = (lambda v: np.concatenate([v] * copies)) if copies > 1 else (lambda v: v)
+            local = rep(local)
+            x, _, miss = _arm_analytic(body, side, local, rep(root), rep(target), cand.reference, rep(pole_local),
+                                       rep(x_ref[:, :3]), twist=rep(twist), wrist_rv=rep(wrist_rv), swivel=swivel)
+            local[:, arm_joints] = arm.locals(x)
+            return local, miss
+
+        def clear_at(swivels):
+            """The arm's clearance off the body and the reference point's miss, ``(K, T)`` each, with the
+            swivels ``(K, T)``."""
+            K = swivels.shape[0]
+            loc, miss = arm_at(local, root, swivels.ravel(), copies=K)
+            w_rot, w_pos = skel.fk(loc, np.concatenate([root] * K))
+            return collide.arm_clearance(w_rot, w_pos)[0].reshape(K, T), miss.reshape(K, T)
+
+        swivel = None
         for it in range(3):
             _legs(body, local, root, st.ankles)
+            if it == 0:  # the elbow swings out where the plain reach would bring the arm into the body
+                swivel = _avoid_swivel(taus, clear_at)
             # the whole reach at once, in closed form: as smooth as the path it follows
-            x, _, miss = _arm_analytic(body, side, local, root, target, cand.reference, pole_local, x_ref[:, :3],
-                                        twist=twist, wrist_rv=wrist_rv)
-            arm_locals = arm.locals(x)
-            j = body.arm[side]
-            local[:, [j[0], j[2], j[3], j[4]]] = arm_locals
+            local, miss = arm_at(local, root, swivel)
             w_rot, w_pos = skel.fk(local, root)
             com = skel.center_of_mass(w_rot, w_pos)
             if it < 2:
@@ -1443,6 +1513,64 @@ def _frames(body: _Body, st: _Start, side: str, model: hd.HandModel, arm: _Arm, 
     names = ("reach", "close", "hold", "release", "back")
     phases = {nm: (float(times[edges[i]]), float(times[min(edges[i + 1], len(times) - 1)])) for i, nm in enumerate(names)}
     return clip, phases, closing, max(ik_miss)
+
+
+#: The swivels of the elbow tried against the body (rad): the bend's plane turned about the
+#: shoulder–hand line, either way (the elbow lifted out round the hip and the belly, or tucked in).
+_SWIVELS = np.arange(-120, 121, 15) * _DEG
+#: The swivel's smoothing (a Gaussian's σ, as a fraction of the reach's duration).
+_SWIVEL_SIGMA = 0.04
+
+
+def _avoid_swivel(taus, clear_at):
+    """The elbow's swivel ``(T,)`` (rad, or None: none needed) that keeps the reaching arm out of the body.
+
+    ``clear_at(swivels (K, T))`` gives the arm's clearance off the body ``(K, T)`` and the reference
+    point's miss (m) for K swivel profiles at the reach's parameters ``taus (T,)``. If the plain
+    reach (no swivel) keeps the arm :data:`BODY_MARGIN` off the body, none. Otherwise every swivel
+    of :data:`_SWIVELS` is measured at every frame (at once), and the cheapest path through that
+    grid (dynamic programming, Viterbi) is taken: a frame costs by how deep the arm goes in (and a
+    little for being within 2 cm), by the size of the swivel, and a swivel the shoulder's limits clip
+    (the hand off its path) is not taken; a step from frame to frame costs by its square. The path
+    starts and ends at zero (the start is the caller's pose, the grasp the chosen solution) and is
+    smoothed by a Gaussian of :data:`_SWIVEL_SIGMA` of the reach, its ends kept (odd reflection).
+    The result is kept only if it measures clearer than the plain reach.
+    """
+    T = taus.size
+    c0 = clear_at(np.zeros((1, T)))[0][0]
+    if np.min(c0) >= BODY_MARGIN or T < 3:
+        return None
+    K = _SWIVELS.size
+    c, miss = clear_at(np.broadcast_to(_SWIVELS[:, None], (K, T)).copy())  # (K, T)
+    mm = 1000.0
+    node = (10.0 * np.maximum(BODY_MARGIN - c, 0.0) * mm + 0.2 * np.maximum(BODY_MARGIN + 0.02 - c, 0.0) * mm
+            + (_SWIVELS[:, None] / (30.0 * _DEG)) ** 2)
+    node = np.where(miss > 1e-4, np.inf, node)
+    zero = int(np.argmin(np.abs(_SWIVELS)))
+    ends = np.full(K, np.inf)
+    ends[zero] = 0.0
+    node[:, 0] = np.where(np.isfinite(ends), np.where(np.isfinite(node[:, 0]), node[:, 0], 0.0), np.inf)
+    node[:, -1] = np.where(np.isfinite(ends), np.where(np.isfinite(node[:, -1]), node[:, -1], 0.0), np.inf)
+    step = ((_SWIVELS[:, None] - _SWIVELS[None, :]) / (10.0 * _DEG)) ** 2  # (from, to)
+    total = node[:, 0].copy()
+    back = np.zeros((T, K), dtype=np.int64)
+    for t in range(1, T):
+        via = total[:, None] + step
+        back[t] = np.argmin(via, axis=0)
+        total = via[back[t], np.arange(K)] + node[:, t]
+    k = np.empty(T, dtype=np.int64)
+    k[-1] = zero
+    for t in range(T - 1, 0, -1):
+        k[t - 1] = back[t, k[t]]
+    path = _SWIVELS[k]
+    # smoothed, the ends kept: odd reflection about each end (path[0] = path[-1] = 0)
+    sigma = max(_SWIVEL_SIGMA * (T - 1), 0.5)
+    half = int(np.ceil(3.0 * sigma))
+    ext = np.concatenate((-path[half:0:-1], path, -path[-2:-half - 2:-1]))
+    kernel = np.exp(-0.5 * (np.arange(-half, half + 1) / sigma) ** 2)
+    smooth = np.convolve(ext, kernel / kernel.sum(), mode="valid")
+    c1 = clear_at(smooth[None])[0][0]
+    return smooth if np.min(c1) > np.min(c0) else None
 
 
 def _com_of(body: _Body, post: dict, side: str, arm: _Arm, cand: _Candidate, x, st: _Start) -> np.ndarray:
@@ -1611,7 +1739,8 @@ def grasp_measures(result: GraspResult) -> dict:
 
 def grasp_checks(result: GraspResult):
     """The grasp's own checks, measured on its clip (reach, fingers on the surface, penetration, the
-    CoM over the feet, joint limits, planted feet), as a :class:`humanoid.report.Report`."""
+    reaching arm out of the body, the CoM over the feet, joint limits, planted feet), as a
+    :class:`humanoid.report.Report`."""
     from humanoid.report import Check, Figure, Report
 
     m = grasp_measures(result)
@@ -1650,12 +1779,10 @@ def grasp_checks(result: GraspResult):
     clear = m["body_clearance"]
     k = int(np.argmin(clear))
     a, b = m["body_parts"][0][k], m["body_parts"][1][k]
-    # (a figure, not yet a check: the reach's path and elbow do not yet steer round the body, and some
-    # grasps of the test set bring the forearm 1-4 cm into a thigh; see BODY_TOL)
-    value = float(clear[k]) * 1000.0
-    body_figure = Figure("body_clearance", value, "mm", f">= {-BODY_TOL * 1000:.0f} (capsules; negative: inside)",
-                         band=(-BODY_TOL * 1000.0, None), hard=False, passed=value >= -BODY_TOL * 1000.0,
-                         detail=f"the reaching arm's smallest clearance off the rest of the body: {a} to {b}, frame {k}")
+    value = float(clear[k])
+    checks.append(Check("body.arm_clearance", value * 1000.0, -BODY_TOL * 1000.0, "mm", value >= -BODY_TOL,
+                        f"the reaching arm's (upper arm, forearm, hand and fingers) smallest clearance off the rest of "
+                        f"the body's capsule model, negative inside: {a} to {b} at {m['times'][k]:.2f} s", op=">="))
     inside = m["com_inside"]
     k = int(np.argmax(inside))
     checks.append(Check("balance.com_inside_support", -float(inside[k]) * 100.0, 0.0, "cm", inside[k] <= 0.0,
@@ -1668,7 +1795,6 @@ def grasp_checks(result: GraspResult):
                         "largest sole-site displacement during the grasp (both feet planted)"))
     d = result.diagnostics
     figures += [
-        body_figure,
         Figure("trunk_lean", d.get("lean_deg"), "deg"),
         Figure("squat_depth", (d.get("squat_m") or 0.0) * 100.0, "cm"),
         Figure("generation_time", d.get("time_total_s"), "s"),
