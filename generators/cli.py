@@ -318,10 +318,59 @@ def _preview(args) -> int:
 def _plot(args) -> int:
     from humanoid.plots import plot_gait
 
+    if args.against is not None:
+        return _plot_against(args)
     _outputs([args.file, args.names], ("-o", args.output))  # (checked; plot_gait writes it atomically itself)
     _, sv = _surveyed(args, strict=False)
     out = plot_gait(sv, args.output)
     if not args.quiet:
+        print(out)
+    return 0
+
+
+def _read_fitting(path: str, names: dict, units, args_units, frames):
+    """A file's clip, and the name map if its joint names are this file's (else None); the map's
+    units (or --units) read a BVH file it fits, --units one it does not."""
+    from humanoid.files import extension, read_clip
+
+    bvh = extension(path) == ".bvh"
+    clip = read_clip(path, units=args_units if bvh else None)
+    have = set(clip.skeleton.names) | {s.name for s in clip.skeleton.sites}
+    fits = bool(names) and all(v in have for v in names.values())
+    if fits and bvh and args_units is None and units is not None:
+        clip = read_clip(path, units=units)
+    if frames is not None:
+        clip = clip[frames]
+    return clip, (names if fits else None)
+
+
+def _plot_against(args) -> int:
+    """``plot FILE --against REF``: the mean cycles side by side, the RMS per joint printed."""
+    import math
+
+    from humanoid.cycle import clip_cycle, rms_against
+    from humanoid.plots import CYCLE_PANELS, plot_cycle
+    from humanoid.survey import read_name_map
+
+    _outputs([args.file, args.names, args.against], ("-o", args.output))
+    names, units = read_name_map(args.names) if args.names else ({}, None)
+    clip, fmap = _read_fitting(args.file, names, units, args.units, args.frames)
+    ref_clip, rmap = _read_fitting(args.against, names, units, None, None)
+    if names and fmap is None and rmap is None:
+        raise ValueError(f"--names {args.names}: its joint names are neither {args.file}'s nor {args.against}'s")
+    cyc = clip_cycle(clip, fmap)
+    ref = clip_cycle(ref_clip, rmap)
+    for who, c, p in ((args.file, cyc, args.file), (args.against, ref, args.against)):
+        if not c.count("knee"):
+            raise ValueError(f"{p}: no complete gait cycle found ({c.events.method} events)")
+    import os
+
+    labels = (os.path.basename(args.file), os.path.basename(args.against))
+    out = plot_cycle(cyc, args.output, reference=ref, labels=labels)
+    if not args.quiet:
+        rms = rms_against(cyc, ref, names=[n for n, _ in CYCLE_PANELS])
+        for name, r in rms.items():
+            print(f"{name} RMS {math.degrees(r):.2f} deg ({cyc.count(name)} cycles against {ref.count(name)})")
         print(out)
     return 0
 
@@ -409,6 +458,9 @@ def _parser() -> argparse.ArgumentParser:
 
     plt = sub.add_parser("plot", parents=[seen], help="gait plots: joint angles over the cycle, CoM/ZMP top view")
     plt.add_argument("-o", "--output", required=True, help="OUT.png | OUT.pdf | OUT.svg")
+    plt.add_argument("--against", metavar="REF.bvh|REF.usd", help="plot the file's mean gait cycle beside this "
+                     "reference capture's and the normal bands, printing the RMS per joint (humanoid/cycle.py); "
+                     "--names applies to whichever of the two files has its joint names")
     plt.set_defaults(func=_plot)
     return p
 

@@ -10,6 +10,7 @@ from typing import Mapping, Sequence
 
 from .balance import G, balance_checks
 from .contacts import ContactSchedule, contact_checks, detect_contacts
+from .cycle_events import natural_gait_figures
 from .errors import HumanoidError
 from .gait import NORMAL_GAIT, GaitNorm, gait_figures
 from .ground import Ground
@@ -27,6 +28,7 @@ def evaluate(
     g: float = G,
     joints: Mapping[str, str | Sequence[str]] | None = None,
     norms: Sequence[GaitNorm] = NORMAL_GAIT,
+    roles: Mapping[str, str] | None = None,
 ) -> Report:
     """Every check and figure on one posed clip.
 
@@ -46,6 +48,9 @@ def evaluate(
         Joint names for :func:`~humanoid.gait.gait_figures`.
     norms : sequence of GaitNorm
         The bands the gait figures are judged by (normal level walking by default).
+    roles : mapping, optional
+        Role → joint or site name (:attr:`humanoid.survey.Annotation.roles`) for the natural-gait
+        figures of the mean cycle; by H-Anim name when omitted.
 
     Returns
     -------
@@ -53,7 +58,8 @@ def evaluate(
         :func:`~humanoid.contacts.contact_checks`, :func:`~humanoid.balance.balance_checks`
         (skipped, with a note, when the skeleton has no segment masses) and
         :func:`~humanoid.gait.gait_figures` (skipped, with a note, when the clip has no
-        two-footed gait to measure).
+        two-footed gait to measure) and :func:`~humanoid.cycle_events.natural_gait_figures`
+        (the mean cycle's events, the RMS against CMU 07_01, the CMP–ZMP separation, pops).
     """
     ground = Ground() if ground is None else ground
     notes = []
@@ -71,4 +77,4 @@ def evaluate(
         report = report + Report(notes=(f"gait figures skipped: {exc}",))
     else:
         report = report + gait.report
-    return report
+    return report + natural_gait_figures(posed, schedule, roles=roles, g=g)

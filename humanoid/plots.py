@@ -25,7 +25,7 @@ import numpy as np
 if TYPE_CHECKING:
     from .survey import Survey
 
-__all__ = ["NORMAL_BANDS", "gait_cycles", "plot_gait"]
+__all__ = ["NORMAL_BANDS", "CYCLE_PANELS", "gait_cycles", "plot_gait", "plot_cycle"]
 
 #: REFERENCE.md §4, by joint: ``(percent of the cycle, low, high, what)`` in degrees
 #: (flexion, dorsiflexion positive). The swing peak of the knee is placed at 70 %, early swing
@@ -88,6 +88,17 @@ def gait_cycles(angle: np.ndarray, times: np.ndarray, heel_strikes) -> np.ndarra
     return np.array(rows).reshape(-1, _PCT.size)
 
 
+def _output(out) -> tuple[Path, str]:
+    """The output path and its extension, checked: ``.png``, ``.pdf`` or ``.svg`` in a folder that exists."""
+    path = Path(os.fspath(out))
+    ext = path.suffix.lower()
+    if ext not in (".png", ".pdf", ".svg"):
+        raise ValueError(f"output {str(path)!r}: the extension must be .png, .pdf or .svg")
+    if not path.parent.is_dir():
+        raise FileNotFoundError(f"output {str(path)!r}: no directory {str(path.parent)!r}")
+    return path, ext
+
+
 def _envelope(bands):
     """Low and high curves over 0..100 % through the band's anchors, or None without both ends."""
     from scipy.interpolate import PchipInterpolator
@@ -116,12 +127,7 @@ def plot_gait(survey: "Survey", out, *, title: str | None = None, dpi: int = 110
     from matplotlib.figure import Figure
     from matplotlib.patches import Polygon
 
-    path = Path(os.fspath(out))
-    ext = path.suffix.lower()
-    if ext not in (".png", ".pdf", ".svg"):
-        raise ValueError(f"output {str(path)!r}: the extension must be .png, .pdf or .svg")
-    if not path.parent.is_dir():
-        raise FileNotFoundError(f"output {str(path)!r}: no directory {str(path.parent)!r}")
+    path, ext = _output(out)
 
     clip = survey.clip
     t = clip.times
@@ -237,3 +243,66 @@ def _toe_off_percent(gait, foot: str, hs, t) -> float | None:
         if inside.size:
             vals.append(100.0 * (t[inside[0]] - t[a]) / (t[b] - t[a]))
     return float(np.mean(vals)) if vals else None
+
+
+#: The mean-cycle panels of :func:`plot_cycle`: angle name, axis label.
+CYCLE_PANELS = (
+    ("thigh", "thigh inclination (°), forward +"),
+    ("hip", "hip flexion (°)"),
+    ("knee", "knee flexion (°)"),
+    ("ankle", "ankle dorsiflexion (°)"),
+    ("toe", "toe (MTP) dorsiflexion (°)"),
+    ("shoulder", "shoulder flexion (°)"),
+)
+
+
+def plot_cycle(cycle, out, *, reference=None, labels=("file", "reference"), title: str | None = None,
+               dpi: int = 110) -> Path:
+    """Write the mean sagittal curves of a :class:`humanoid.cycle.GaitCycle` over the cycle to ``out``
+    (``.png``, ``.pdf``, ``.svg``): mean ± 1 SD over its cycles, beside a reference cycle's mean ± 1 SD
+    (dashed) and the normal bands of REFERENCE.md §4 (:data:`NORMAL_BANDS`), the RMS of the mean
+    curves in each panel's title. Written atomically; ``ValueError`` for another extension."""
+    from matplotlib.figure import Figure
+
+    from .atomic import replacing
+    from .cycle import PCT, rms_against
+
+    path, ext = _output(out)
+    deg = 180.0 / np.pi
+    rms = rms_against(cycle, reference, names=[n for n, _ in CYCLE_PANELS]) if reference is not None else {}
+    fig = Figure(figsize=(13.0, 7.6), dpi=dpi, layout="constrained")
+    for k, (name, ylabel) in enumerate(CYCLE_PANELS):
+        ax = fig.add_subplot(2, 3, k + 1)
+        bands = NORMAL_BANDS.get(name, ())
+        env = _envelope(bands) if bands else None
+        if env is not None:
+            ax.fill_between(PCT, env[0], env[1], color="0.88", lw=0, zorder=0, label="normal (§4, sketch)")
+        for pct, lo, hi, _what in bands:
+            ax.plot([pct, pct], [lo, hi], color="0.45", lw=5, solid_capstyle="butt", zorder=1,
+                    label="normal at the event (§4)" if pct == bands[0][0] else None)
+        for cyc, label, color, ls in ((reference, labels[1], (0.2, 0.2, 0.2), "--"), (cycle, labels[0], (0.16, 0.42, 0.85), "-")):
+            if cyc is None or name not in cyc.curves:
+                continue
+            m, sd = cyc.mean(name) * deg, cyc.sd(name) * deg
+            ax.fill_between(PCT, m - sd, m + sd, color=color, alpha=0.15, lw=0, zorder=2)
+            ax.plot(PCT, m, color=color, lw=2.0, ls=ls, zorder=3, label=f"{label} (n = {cyc.count(name)})")
+            to = cyc.toe_off_pct(name)
+            if to is not None:
+                ax.axvline(to, color=color, lw=0.9, ls=":", zorder=2)
+        head = name if name not in rms else f"{name}: RMS {rms[name] * deg:.1f}°"
+        ax.set_title(head, fontsize=11)
+        ax.set_xlim(0, 100)
+        ax.set_xlabel("gait cycle (%), heel strike to heel strike")
+        ax.set_ylabel(ylabel)
+        ax.grid(True, color="0.92", lw=0.8)
+        ax.axhline(0.0, color="0.6", lw=0.8)
+        if name not in cycle.curves:
+            ax.text(0.5, 0.5, "not measured", transform=ax.transAxes, ha="center", va="center", color="0.3")
+        if k == 0:
+            ax.legend(fontsize=8, loc="upper right", frameon=False)
+    fig.suptitle(title or f"{labels[0]}" + (f" against {labels[1]}" if reference is not None else ""), fontsize=12)
+    fig.text(0.5, -0.01, "Angles as defined in humanoid.cycle, mean ± 1 SD over cycles; dotted: mean toe off. "
+             "Grey: normal adult walking, shared/REFERENCE.md §4.", ha="center", va="top", fontsize=8, color="0.25")
+    with replacing(path) as tmp:
+        fig.savefig(tmp, format=ext[1:], bbox_inches="tight", pad_inches=0.15)
+    return path

@@ -799,7 +799,7 @@ def survey(
     floor = _floor_note(skel, c)
     if floor:
         notes.append(floor)
-    report = Report(notes=tuple(notes)) + evaluate(posed, schedule=schedule, g=g, joints=ann.joints)
+    report = Report(notes=tuple(notes)) + evaluate(posed, schedule=schedule, g=g, joints=ann.joints, roles=ann.roles)
     if ann.has_masses:
         com = posed.com
     else:

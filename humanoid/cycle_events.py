@@ -1,0 +1,308 @@
+"""Gait events of the mean cycle (:mod:`humanoid.cycle`) beside the bands of natural walking (issue
+14), the CMP–ZMP separation, pops, and the RMS against the CMU 07_01 reference: report figures.
+
+:func:`events_of` reads the events off one cycle's curves (degrees, percent of the cycle):
+
+* knee: at heel strike (0 %); loading peak, the maximum over 0 % to half the toe-off time, and
+  where; late-stance minimum, from the loading peak to toe off; at toe off; the swing peak, the
+  maximum after toe off, and where; the dip between toe off and the swing peak: the largest fall
+  below the running maximum (0 when the knee rises all the way);
+* thigh: how far behind vertical it gets (minus the minimum inclination);
+* ankle: plantarflexion in loading (minus the minimum over 0–20 %), peak dorsiflexion in stance
+  (maximum over 0 % to toe off), plantarflexion at toe off, and the largest ``|angle|`` through
+  mid and late swing (the last two thirds of the swing);
+* toe (MTP) dorsiflexion at toe off;
+* shoulder flexion peak to peak; thorax and pelvis yaw: their correlation over the cycle, the lag
+  between the thorax and the counter-rotating pelvis (the size of the circular shift, percent of
+  the cycle, best correlating the thorax with the pelvis negated), the thorax's
+  yaw peak to peak over the pelvis's;
+* head: largest ``|pitch|`` and ``|yaw|`` (from neutral, from the travel direction) and their
+  peaks to peak; trunk pitch: its peak to peak and its dominant harmonic per stride (2 = twice
+  per cycle), of the mean cycle less its chord.
+
+:data:`NATURAL_GAIT` holds each figure's band. **The one switch**: a norm's ``hard`` flag; True
+makes a value outside its band fail the report (a check), False shows it as informative. All are
+informative until the walk generator meets them.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Mapping
+
+import numpy as np
+
+from . import cmp
+from .balance import G
+from .cycle import PCT, GaitCycle, gait_cycle, rms_against
+from .errors import HumanoidError
+from .gait import GaitNorm
+from .report import Figure, Report, finite_or_none, in_band
+
+__all__ = ["NATURAL_GAIT", "REFERENCE_CURVES", "reference_curves", "events_of", "cycle_events", "pop_ratio",
+           "cmp_zmp_p90", "natural_gait_figures"]
+
+_ISSUE = "issue 14 (natural gait), on REFERENCE.md §4"
+_HM = "issue 14 (natural gait)"
+_CMU = "RMS over the mean cycle against CMU 07_01 (humanoid/data/cmu_07_01_cycle.json)"
+
+#: The bands of natural walking. Flip ``hard`` to True (here, and only here) to make a band a check.
+NATURAL_GAIT: tuple[GaitNorm, ...] = (
+    GaitNorm("cycle.knee_heel_strike", "knee flexion at heel strike", "deg", "≤ 8", (None, 8.0), False, _ISSUE),
+    GaitNorm("cycle.knee_loading_peak", "knee loading peak", "deg", "12–22", (12.0, 22.0), False, _ISSUE),
+    GaitNorm("cycle.knee_loading_peak_pct", "knee loading peak, when", "%", "8–18", (8.0, 18.0), False, _ISSUE),
+    GaitNorm("cycle.knee_late_stance_min", "knee minimum in late stance", "deg", "≤ 10", (None, 10.0), False, _ISSUE),
+    GaitNorm("cycle.knee_toe_off", "knee flexion at toe off", "deg", "35–45", (35.0, 45.0), False, _ISSUE),
+    GaitNorm("cycle.knee_swing_dip", "knee dip between toe off and the swing peak", "deg", "0 (≤ 1)", (None, 1.0), False, _HM),
+    GaitNorm("cycle.knee_swing_peak", "knee swing peak", "deg", "58–70", (58.0, 70.0), False, _ISSUE),
+    GaitNorm("cycle.knee_swing_peak_pct", "knee swing peak, when", "%", "68–76", (68.0, 76.0), False, _ISSUE),
+    GaitNorm("cycle.thigh_behind_vertical", "thigh behind vertical, late stance", "deg", "≥ 15", (15.0, None), False, _HM),
+    GaitNorm("cycle.ankle_loading_plantarflexion", "ankle plantarflexion in loading", "deg", "5–10", (5.0, 10.0), False, _ISSUE),
+    GaitNorm("cycle.ankle_peak_dorsiflexion", "ankle peak dorsiflexion in stance", "deg", "8–15", (8.0, 15.0), False, _HM),
+    GaitNorm("cycle.ankle_plantarflexion_toe_off", "ankle plantarflexion at toe off", "deg", "15–25", (15.0, 25.0), False, _ISSUE),
+    GaitNorm("cycle.ankle_swing_max_abs", "ankle |angle| in mid and late swing", "deg", "≤ 10", (None, 10.0), False, _HM),
+    GaitNorm("cycle.toe_dorsiflexion_toe_off", "toe (MTP) dorsiflexion at toe off", "deg", "40–60", (40.0, 60.0), False, _HM),
+    GaitNorm("cycle.shoulder_flexion_ptp", "shoulder flexion swing, peak to peak", "deg", "35–50 at 1.3 m/s", (35.0, 50.0), False, _ISSUE),
+    GaitNorm("cycle.thorax_pelvis_correlation", "thorax against pelvis yaw, correlation", "", "counter-rotating, not locked (−0.97 to 0)", (-0.97, 0.0), False, _HM),
+    GaitNorm("cycle.thorax_pelvis_lag", "thorax yaw's phase against the pelvis's counter-rotation, |lag|", "%", "a lag (≥ 1)", (1.0, None), False, _HM),
+    GaitNorm("cycle.thorax_pelvis_amplitude", "thorax yaw over pelvis yaw, peak to peak", "", "its own amplitude", None, False, _HM),
+    GaitNorm("cycle.head_pitch_max_abs", "head pitch from neutral, largest", "deg", "≤ 3", (None, 3.0), False, _HM),
+    GaitNorm("cycle.head_yaw_max_abs", "head yaw from the travel direction, largest", "deg", "≤ 3", (None, 3.0), False, _HM),
+    GaitNorm("cycle.head_pitch_ptp", "head pitch, peak to peak", "deg", "not frozen (≥ 0.5)", (0.5, None), False, _HM),
+    GaitNorm("cycle.head_yaw_ptp", "head yaw, peak to peak", "deg", "not frozen (≥ 0.5)", (0.5, None), False, _HM),
+    GaitNorm("cycle.trunk_pitch_ptp", "trunk pitch, peak to peak", "deg", "small", None, False, _HM),
+    GaitNorm("cycle.trunk_pitch_per_stride", "trunk pitch oscillations per stride", "", "2", (2.0, 2.0), False, _HM),
+    GaitNorm("cycle.inner_knee_heel_strike", "inner knee at heel strike in turns", "deg", "as straight walking, ±5 (≤ 13)", (None, 13.0), False, _HM),
+    GaitNorm("cycle.rms_thigh", "thigh inclination RMS against CMU 07_01", "deg", "≤ 6", (None, 6.0), False, _CMU),
+    GaitNorm("cycle.rms_hip", "hip flexion RMS against CMU 07_01", "deg", "≤ 8", (None, 8.0), False, _CMU),
+    GaitNorm("cycle.rms_knee", "knee flexion RMS against CMU 07_01", "deg", "(held to the events)", None, False, _CMU),
+    GaitNorm("cycle.rms_ankle", "ankle RMS against CMU 07_01", "deg", "≤ 6", (None, 6.0), False, _CMU),
+    GaitNorm("cmp_zmp_separation_p90", "CMP–ZMP separation, 90th percentile of frames", "cm", "≤ 9 (Herr & Popovic 2008)", (None, 9.0), False, _HM),
+    GaitNorm("pop_ratio", "a joint's largest angular acceleration over its 99th percentile, worst joint", "", "≤ 1.5", (None, 1.5), False, _HM),
+)
+
+#: The stored mean curves of CMU 07_01 (radians over 101 samples), written by :func:`reference_curves`.
+REFERENCE_CURVES = Path(__file__).resolve().parent / "data" / "cmu_07_01_cycle.json"
+
+
+def reference_curves(path=REFERENCE_CURVES) -> dict[str, np.ndarray]:
+    """The stored reference mean curves ``{name: (101,) radians}``."""
+    from .files import read_json
+
+    data = read_json(path, "reference curves")
+    return {k: np.asarray(v, dtype=np.float64) for k, v in data["mean_rad"].items()}
+
+
+def write_reference_curves(cycle: GaitCycle, path, *, source: str) -> Path:
+    """Store a cycle's mean curves (radians) as the reference JSON."""
+    data = {"source": source, "definitions": "humanoid.cycle (module docstring)", "pct": PCT.tolist(),
+            "cycles": {n: cycle.count(n) for n in cycle.curves},
+            "toe_off_pct": cycle.toe_off_pct(),
+            "mean_rad": {n: [round(float(x), 7) for x in cycle.mean(n)] for n in cycle.curves}}
+    p = Path(path)
+    p.write_text(json.dumps(data, indent=1) + "\n")
+    return p
+
+
+def _at(curve, pct):
+    return float(np.interp(pct, PCT, curve))
+
+
+def _win(lo, hi):
+    return (PCT >= lo - 1e-9) & (PCT <= hi + 1e-9)
+
+
+def events_of(curves: Mapping[str, np.ndarray], toe_off_pct: float | None) -> dict[str, float | None]:
+    """The events of one cycle (module docstring): ``{figure key: value}`` (degrees, percent of
+    the cycle, ratios). ``curves`` by angle name, each ``(101,)`` in **degrees**."""
+    out: dict[str, float | None] = {}
+    to = toe_off_pct if toe_off_pct is not None and math.isfinite(toe_off_pct) else None
+    k = curves.get("knee")
+    if k is not None:
+        out["cycle.knee_heel_strike"] = float(k[0])
+        if to is not None:
+            w = _win(0.0, to / 2.0)
+            i = int(np.flatnonzero(w)[np.argmax(k[w])])
+            out["cycle.knee_loading_peak"], out["cycle.knee_loading_peak_pct"] = float(k[i]), float(PCT[i])
+            w = _win(PCT[i], to)
+            out["cycle.knee_late_stance_min"] = float(k[w].min())
+            out["cycle.knee_toe_off"] = _at(k, to)
+            w = _win(to, 100.0)
+            j = int(np.flatnonzero(w)[np.argmax(k[w])])
+            out["cycle.knee_swing_peak"], out["cycle.knee_swing_peak_pct"] = float(k[j]), float(PCT[j])
+            seg = np.concatenate(([_at(k, to)], k[_win(to, PCT[j]) & (PCT > to)]))
+            out["cycle.knee_swing_dip"] = float(np.max(np.maximum.accumulate(seg) - seg))
+    th = curves.get("thigh")
+    if th is not None:
+        out["cycle.thigh_behind_vertical"] = float(-th.min())
+    a = curves.get("ankle")
+    if a is not None:
+        out["cycle.ankle_loading_plantarflexion"] = float(-a[_win(0.0, 20.0)].min())
+        if to is not None:
+            out["cycle.ankle_peak_dorsiflexion"] = float(a[_win(0.0, to)].max())
+            out["cycle.ankle_plantarflexion_toe_off"] = -_at(a, to)
+            out["cycle.ankle_swing_max_abs"] = float(np.abs(a[_win(to + (100.0 - to) / 3.0, 100.0)]).max())
+    toe = curves.get("toe")
+    if toe is not None and to is not None:
+        out["cycle.toe_dorsiflexion_toe_off"] = _at(toe, to)
+    sh = curves.get("shoulder")
+    if sh is not None:
+        out["cycle.shoulder_flexion_ptp"] = float(np.ptp(sh))
+    py, ty = curves.get("pelvis_yaw"), curves.get("thorax_yaw")
+    if py is not None and ty is not None:
+        p, q = py[:100] - py[:100].mean(), ty[:100] - ty[:100].mean()
+        if np.ptp(p) > 1e-9 and np.ptp(q) > 1e-9:
+            out["cycle.thorax_pelvis_correlation"] = float(np.corrcoef(p, q)[0, 1])
+            xc = np.array([np.dot(q, -np.roll(p, s)) for s in range(100)])
+            s = int(np.argmax(xc))
+            out["cycle.thorax_pelvis_lag"] = float(abs(s if s <= 50 else s - 100))
+            out["cycle.thorax_pelvis_amplitude"] = float(np.ptp(ty) / np.ptp(py))
+    for n in ("head_pitch", "head_yaw"):
+        c = curves.get(n)
+        if c is not None:
+            out[f"cycle.{n}_max_abs"] = float(np.abs(c).max())
+            out[f"cycle.{n}_ptp"] = float(np.ptp(c))
+    tp = curves.get("trunk_pitch")
+    if tp is not None:
+        out["cycle.trunk_pitch_ptp"] = float(np.ptp(tp))
+        x = tp - (tp[0] + (PCT / 100.0) * (tp[-1] - tp[0]))
+        amp = np.abs(np.fft.rfft(x[:100]))[1:7]
+        out["cycle.trunk_pitch_per_stride"] = float(1 + int(np.argmax(amp))) if amp.max() > 1e-9 else None
+    return out
+
+
+def cycle_events(cycle: GaitCycle) -> dict[str, tuple[float | None, tuple[float, ...]]]:
+    """Every event of :func:`events_of`: ``{key: (value on the mean cycle, per-cycle values)}``."""
+    deg = 180.0 / np.pi
+    mean = {n: cycle.mean(n) * deg for n in cycle.curves}
+    ev = events_of(mean, cycle.toe_off_pct())
+    C = cycle.count("knee")
+    per: dict[str, list] = {k: [] for k in ev}
+    for i in range(C):
+        one = {n: c[i] * deg for n, c in cycle.curves.items() if c.shape[0] == C}
+        for k, v in events_of(one, float(cycle.toe_off["knee"][i])).items():
+            if k in per and v is not None:
+                per[k].append(v)
+    return {k: (v, tuple(per[k])) for k, v in ev.items()}
+
+
+def inner_knee_heel_strike(cycle: GaitCycle, min_turn: float = math.radians(10.0)) -> tuple[float | None, int]:
+    """Mean knee flexion (degrees) at the heel strikes of the foot on the inside of a turn, and how
+    many: strikes starting a complete cycle over which the travel direction turns by more than
+    ``min_turn`` (radians; left turns make the left foot the inner one). (None, 0) on a straight walk."""
+    ang = cycle.angles
+    heading = np.unwrap(np.arctan2(ang.direction[:, 0], ang.direction[:, 1]))  # increasing: turning left
+    vals = []
+    for s, sign in (("l", 1.0), ("r", -1.0)):
+        hs = np.asarray(cycle.events.heel_strikes.get(s, ()), dtype=np.int64)
+        if hs.size < 2:
+            continue
+        turn = heading[hs[1:]] - heading[hs[:-1]]
+        inner = hs[:-1][sign * turn > min_turn]
+        vals += np.degrees(ang.values[f"{s}_knee"][inner]).tolist()
+    return (float(np.mean(vals)) if vals else None), len(vals)
+
+
+def pop_ratio(posed, joints=None) -> tuple[float | None, str]:
+    """Pops: per joint, its largest angular acceleration over its own 99th percentile; the largest
+    such ratio over ``joints`` (indices; by default the joints of the body's roles, or every joint
+    that moves), and where.
+
+    Angular velocity from the relative rotation of successive frames of the joint-local rotations
+    (``log(q_t⁻¹ q_{t+1}) / Δt`` as a rotation vector), acceleration its difference over the
+    mid-interval times: the file as it plays, unfiltered (so a capture's marker noise counts too)."""
+    from . import quat
+
+    q = np.asarray(posed.clip.local_rot, dtype=np.float64)
+    t = np.asarray(posed.times, dtype=np.float64)
+    if t.size < 4:
+        return None, "too few frames"
+    idx = np.arange(q.shape[1]) if joints is None else np.asarray(sorted(set(int(j) for j in joints)), dtype=np.int64)
+    q = q[:, idx]
+    w = quat.to_rotvec(quat.mul(quat.conj(q[:-1]), q[1:])) / np.diff(t)[:, None, None]
+    tm = 0.5 * (t[1:] + t[:-1])
+    acc = np.linalg.norm(np.diff(w, axis=0), axis=-1) / np.diff(tm)[:, None]  # (T-2, J)
+    p99 = np.percentile(acc, 99, axis=0)
+    moving = p99 > 1e-6
+    if not moving.any():
+        return None, "nothing moves"
+    ratio = acc[:, moving].max(axis=0) / p99[moving]
+    j = int(np.argmax(ratio))
+    f = int(np.argmax(acc[:, moving][:, j]))
+    name = posed.skeleton.names[int(idx[moving][j])]
+    return float(ratio[j]), (f"{name} at frame {f + 1}: {acc[f, np.flatnonzero(moving)[j]]:.0f} rad/s², its 99th "
+                             f"percentile {p99[moving][j]:.0f} rad/s² ({int(moving.sum())} joints)")
+
+
+def cmp_zmp_p90(posed, schedule=None, *, g: float = G) -> tuple[float | None, str]:
+    """90th percentile over frames (with a contact, when a schedule says) of the CMP–ZMP distance,
+    cm (:mod:`humanoid.cmp`); on the support height when a schedule is given, else at y = 0 over
+    every frame (:func:`natural_gait_figures` passes the schedule its events trusted)."""
+    if posed.com is None:
+        return None, "no segment masses"
+    t = posed.times
+    gh = 0.0
+    keep = np.ones(t.size, bool)
+    if schedule is not None:
+        pos = posed.sites(schedule.sites)[..., 1]
+        c = schedule.contact
+        n = c.sum(axis=-1)
+        gh = np.where(n > 0, np.where(c, pos, 0.0).sum(axis=-1) / np.maximum(n, 1), 0.0)
+        keep = n > 0
+    sep = cmp.separation(t, posed.segment_centres, posed.masses, g=g, ground_height=gh)[keep]
+    sep = sep[np.isfinite(sep)]
+    if sep.size == 0:
+        return None, "no frame to measure"
+    return float(np.percentile(sep, 90) * 100), (f"{sep.size} frames, segment paths low-passed at {cmp.CUTOFF:g} Hz; "
+                                                  f"median {np.median(sep) * 100:.1f} cm, largest {sep.max() * 100:.1f} cm")
+
+
+def natural_gait_figures(posed, schedule=None, *, roles=None, g: float = G, norms=NATURAL_GAIT,
+                         reference: Mapping[str, np.ndarray] | None = None) -> Report:
+    """The figures of :data:`NATURAL_GAIT` for a posed clip; a note instead when it has no gait cycle.
+
+    ``reference`` is the mean curves to take the RMS against (the stored CMU 07_01 ones by default).
+    """
+    notes = []
+    try:
+        cyc = gait_cycle(posed, roles, schedule)
+    except HumanoidError as exc:
+        cyc = None
+        notes.append(f"natural-gait figures of the cycle skipped: {exc}")
+    values: dict[str, tuple] = {}
+    details: dict[str, str] = {}
+    if cyc is not None and cyc.count("knee"):
+        for k, (v, samples) in cycle_events(cyc).items():
+            values[k] = (v, samples)
+        n = cyc.count("knee")
+        for k in values:
+            details[k] = f"mean cycle of {n} ({cyc.events.method} events)"
+        v, cnt = inner_knee_heel_strike(cyc)
+        values["cycle.inner_knee_heel_strike"] = (v, ())
+        details["cycle.inner_knee_heel_strike"] = f"{cnt} heel strikes inside a turn" if cnt else "no turn"
+        ref = reference_curves() if reference is None else reference
+        for name, r in rms_against(cyc, ref).items():
+            values[f"cycle.rms_{name}"] = (math.degrees(r), ())
+            details[f"cycle.rms_{name}"] = f"{n} cycles against the reference mean"
+        notes.extend(cyc.notes)
+    elif cyc is not None:
+        notes.append("natural-gait figures of the cycle skipped: no complete gait cycle")
+    trusted = schedule if cyc is not None and cyc.events.method == "contacts" else None
+    v, det = cmp_zmp_p90(posed, trusted, g=g)
+    values["cmp_zmp_separation_p90"], details["cmp_zmp_separation_p90"] = (v, ()), det
+    body = None
+    if cyc is not None:
+        sk = posed.skeleton
+        body = sorted({sk.index(n) for n in (roles or cyc.roles).values() if n in sk})
+    v, det = pop_ratio(posed, body)
+    values["pop_ratio"], details["pop_ratio"] = (v, ()), det
+    figures = []
+    for norm in norms:
+        v, samples = values.get(norm.key, (None, ()))
+        v = finite_or_none(v)
+        figures.append(Figure(norm.key, v, norm.unit, norm.normal, band=norm.band, hard=norm.hard,
+                              passed=in_band(v, norm.band), detail=details.get(norm.key, "not measurable in this clip"),
+                              samples=samples, source=norm.source))
+    return Report((), tuple(figures), tuple(notes))
