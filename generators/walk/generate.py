@@ -80,7 +80,7 @@ class WalkOptions:
     pelvis_obliquity: float = 4.0 * _DEG
     spine_counter_rotation: float = 3.0 * _DEG
     trunk_lean: float = 3.0 * _DEG
-    arm_swing: float = 15.0 * _DEG
+    arm_swing: float = 22.0 * _DEG  # shoulder flexion ±: 42° peak to peak on a 1.3 m/s walk (normal 30–45, CMU 07_01 46)
     arm_abduction: float = 6.0 * _DEG
     elbow_flexion: float = 20.0 * _DEG
     elbow_swing: float = 12.0 * _DEG
