@@ -359,8 +359,10 @@ def _foot_pose_by_definition(track, t):
         dh = (tb["heading"][b] - tb["heading"][a] + np.pi) % (2 * np.pi) - np.pi
         heading = tb["heading"][a] + dh * smoothstep(tau)
         x = pitch - p0 * (1 - smoothstep(np.clip(tau / 0.3, 0, 1)))  # the toes straighten early in the swing ...
-        lift_toes = 0.03 * (np.logaddexp(0.0, -x / 0.03) - np.log(2.0))  # ... never pointing down while heel-up
-        return pos, pitch, heading, x + (1.0 - smoothstep(np.clip((tau - 0.3) / 0.3, 0, 1))) * lift_toes, tau
+        # ... never pointing down while heel-up: max(x, 0) rounded over ε = 0.03 rad by the C² quartic
+        e = 0.03
+        floor = np.piecewise(x, [x <= 0, (x > 0) & (x < e), x >= e], [0.0, lambda v: v**3 / e**2 - v**4 / (2 * e**3), lambda v: v - e / 2])
+        return pos, pitch, heading, x + (1.0 - smoothstep(np.clip((tau - 0.3) / 0.3, 0, 1))) * (floor - x), tau
 
     T, S = t.size, len(track.stances)
     pos, pitch, heading, toe_pitch, phase = np.empty((T, 3)), np.zeros(T), np.zeros(T), np.zeros(T), np.full(T, np.nan)
@@ -522,3 +524,23 @@ def test_the_planner_keeps_consecutive_soles_apart(data):
     params = replace(params, step_length=params.step_length * data.draw(st.sampled_from([1.0, 0.3, 0.1])))
     plan = fs.plan_path(data.draw(paths(leg)), params, leg_length=leg)
     _check_soles(plan, skel)
+
+
+def test_the_toes_never_dip_under_the_ground_after_toe_off():
+    # right after toe off the foot still pitches down about the ball: the toes' soft floor used
+    # to let them point 1.2° down, the tip 0.8 mm into the floor (swing.ground_clearance failed
+    # at 24 fps); sampled densely, every sole point of a swinging foot stays above the ground
+    import humanoid
+
+    result = humanoid.walk(steps=6, fps=240, double_support=0.2, cadence=125.6)
+    clip = result.clip
+    skel = clip.skeleton
+    world_rot, world_pos = skel.fk(clip.local_rot, clip.root_translation)
+    t = clip.times
+    for side, track in result.detail.tracks.items():
+        p = "l_" if side == "left" else "r_"
+        tips = skel.site_positions(world_rot, world_pos, [s.name for s in skel.sites_of("sole") if s.name.startswith(p)])
+        low = tips[..., 1].min(axis=-1)
+        for a, b in track.swing_intervals():
+            swing = (t > a) & (t < b)
+            assert swing.sum() > 20 and low[swing].min() > -1e-9, (side, a, low[swing].min())

@@ -383,6 +383,18 @@ def _pitch_profile(tau, p0, m0, p1, m1):
 
 
 @jit
+def _toe_floor(x):
+    """The toes' world pitch ``x`` kept from pointing down: 0 below 0, ``x − ε/2`` above ``ε``
+    (0.03 rad), joined by ``x³/ε² − x⁴/(2ε³)`` (C², value 0 at 0: the toes leave the ground flat)."""
+    eps = 0.03
+    if x <= 0.0:
+        return 0.0
+    if x < eps:
+        return x * x * x / (eps * eps) - x * x * x * x / (2.0 * eps * eps * eps)
+    return x - 0.5 * eps
+
+
+@jit
 def _foot_track(t, anchor, heading, on, off, flat, ho, soft, roll_in, roll_out, lift, bumps, powers, ankle_off, heel_off, mtp_off,
                 hs_pitch, to_pitch, step_up, pos, pitch_out, head_out, toe_out, phase, swing):
     S = on.size
@@ -450,13 +462,9 @@ def _foot_track(t, anchor, heading, on, off, flat, ho, soft, roll_in, roll_out, 
         c = _clip01(tau / 0.3)
         bend = p0 * (1 - c * c * (3 - 2 * c))
         xx = pt - bend
-        eps = 0.03
-        yy = -xx / eps  # log(1 + e^y), stably (numpy's logaddexp(0, y))
-        soft_max = (max(yy, 0.0) + np.log1p(np.exp(-abs(yy)))) if yy != 0.0 else np.log(2.0)
-        lift_toes = eps * (soft_max - np.log(2.0))
         c = _clip01((tau - 0.3) / 0.3)
         pitch_out[f] = pt
-        toe_out[f] = xx + (1.0 - c * c * (3 - 2 * c)) * lift_toes
+        toe_out[f] = xx + (1.0 - c * c * (3 - 2 * c)) * (_toe_floor(xx) - xx)
 
 
 def foot_track(t, anchor, heading, on, off, flat, heel_off_t, soft, roll_in, roll_out, lift, bumps, powers, ankle_off,

@@ -377,6 +377,14 @@ def _pitch_profile(tau, p0, m0, p1, m1):
     return (2 * u3 - 3 * u2 + 1) * a + (u3 - 2 * u2 + u) * 0.5 * ma + (-2 * u3 + 3 * u2) * b + (u3 - u2) * 0.5 * mb
 
 
+def _toe_floor(x):
+    """The toes' world pitch kept from pointing down (the compiled kernel's ``_toe_floor``)."""
+    eps = 0.03
+    x = np.asarray(x, dtype=np.float64)
+    ramp = x * x * x / (eps * eps) - x * x * x * x / (2.0 * eps * eps * eps)
+    return np.where(x <= 0.0, 0.0, np.where(x < eps, ramp, x - 0.5 * eps))
+
+
 def foot_track(t, anchor, heading, on, off, flat, heel_off_t, soft, roll_in, roll_out, lift, bumps, powers, ankle_off,
                heel_off, mtp_off, heel_strike_pitch: float, toe_off_pitch: float, step_up: float):
     """A foot track at times ``t`` (see :func:`generators.walk.kernels.foot_track`).
@@ -465,11 +473,9 @@ def foot_track(t, anchor, heading, on, off, flat, heel_off_t, soft, roll_in, rol
     # the toes straighten in the first 30 % of the swing, never pointing down while heel-up
     c = _clip01(tau / 0.3)
     xx = pt - p0 * (1 - c * c * (3 - 2 * c))
-    yy = -xx / 0.03
-    soft_max = np.where(yy != 0.0, np.maximum(yy, 0.0) + np.log1p(np.exp(-np.abs(yy))), _LOG2)  # log(1 + e^y), stably
     c = _clip01((tau - 0.3) / 0.3)
     pitch[swing] = pt
-    toe[swing] = xx + (1.0 - c * c * (3 - 2 * c)) * (0.03 * (soft_max - _LOG2))
+    toe[swing] = xx + (1.0 - c * c * (3 - 2 * c)) * (_toe_floor(xx) - xx)
     return pos, pitch, head, toe, phase, swing
 
 
