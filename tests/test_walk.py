@@ -544,3 +544,25 @@ def test_the_toes_never_dip_under_the_ground_after_toe_off():
         for a, b in track.swing_intervals():
             swing = (t > a) & (t < b)
             assert swing.sum() > 20 and low[swing].min() > -1e-9, (side, a, low[swing].min())
+
+
+def test_a_fast_short_swing_at_240_fps_is_balanced():
+    # short fast swings sampled at 240 fps: the full step of the dynamics filter overshot (the
+    # legs answer a pelvis shift with a swing of their own) and the passes diverged, the ZMP
+    # 657 mm outside its support; a pass worse than the best now halves the step
+    import humanoid
+
+    result = humanoid.walk(steps=8, fps=240, double_support=0.45, cadence=99.65)
+    report = result.report()
+    assert report.passed, report.to_table()
+    errors = [v for k, v in result.info.items() if k.startswith("zmp_error_pass_")]
+    assert min(errors) <= 0.015 and result.info["dynamics_step"] < 1.0  # (it had to shorten its step)
+
+
+def test_a_small_walker_clears_the_floor_by_a_centimetre():
+    # the toes' clearance targets grow with a taller body but do not shrink below the 1.75 m
+    # body's: a 1.0 m walker's 6.9 mm target failed the 1 cm norm at a fast cadence
+    import humanoid
+
+    report = humanoid.walk(steps=8, height=1.0, double_support=0.05, cadence=156.9).report()
+    assert report.figure("min_toe_clearance").value >= 1.0 and report.passed, report.to_table()

@@ -10,7 +10,8 @@ Data flow (see ARCHITECTURE.md)::
                ─► legs by analytic IK on every frame (planted feet hold exactly; a swing ankle
                   kept inside its limit), swing lifts tuned for knee flexion and toe clearance
                ─► dynamics filter: the multi-body ZMP's error is fed back through preview
-                  control into the pelvis path, and the legs are solved again (six passes).
+                  control into the pelvis path, and the legs are solved again (six passes or
+                  more; the step halved after a pass that overshoots).
 
 Only the legs change from pass to pass, so a pass costs one compiled kernel per leg and the
 upper body's share of the ZMP comes from moments measured once (:class:`_LegModel`).
@@ -43,6 +44,7 @@ _KERNELS = "generators.walk.kernels"  # the walk's own loops: compiled, or their
 _PELVIS_ACC = 3.0  # m/s²: the pelvis's largest vertical deceleration over a stance leg
 _PELVIS_RISE = 2.5  # m/s²: the gentler erosion that bounds its dips' upward acceleration (to 3·2.5/(3−2.5) = 15 m/s²)
 _PELVIS_BLUR = 0.1  # s: the last smoothing of the pelvis height
+_MIN_FILTER_STEP = 1.0 / 16.0  # the dynamics filter's shortest step (of the servo's correction)
 _G_EARTH = 9.81  # m/s²: the gravity the walk's times and accelerations above are for
 #: Frames per second the walk is made and checked at: film's 24 to high-speed 240 (below 24
 #: a heel strike falls between frames; above 240 nothing is gained).
@@ -261,7 +263,9 @@ def generate_walk(plan, skeleton: Skeleton, options: WalkOptions | None = None) 
         raise ValueError(f"the rig {skeleton.name!r} stands {stature:.3f} m tall; a walk is made for statures of "
                          f"{lo:g}–{hi:g} m")
     _check_soles(plan, skeleton)
-    size = stature / _REF_STATURE  # (the toes' clearances are for the reference body: lengths scale with it)
+    # (the toes' clearances are for the reference body: they grow with a taller one, but not
+    # below it: the floor's unevenness the toes must clear does not shrink with the walker)
+    size = max(1.0, stature / _REF_STATURE)
     opts = replace(opts, min_toe_clearance=opts.min_toe_clearance * size, target_toe_clearance=opts.target_toe_clearance * size)
     body = _Body(skeleton)
     rows = _rows(plan)
@@ -339,8 +343,12 @@ def generate_walk(plan, skeleton: Skeleton, options: WalkOptions | None = None) 
     #    preview servo into the pelvis path (Kajita et al. 2003); the best pass is kept. Its
     #    pose is the clip: the sampled upper body, and the legs solved on every frame (the
     #    contact pass) for the pelvis path.
+    #    A pass whose error is larger than the best's took too long a step (the legs answer a
+    #    pelvis shift with a swing of their own: fast short swings, or many frames per second of
+    #    the walk's time, make the full step overshoot and the passes diverge): the next pass
+    #    steps from the best one again, half as far.
     lead = int(preview * fps)
-    best = None
+    best, step = None, 1.0
     for it in range(max(opts.dynamics_passes, opts.dynamics_max_passes)):
         if it >= opts.dynamics_passes and best[0] <= opts.dynamics_tolerance:
             break  # (most walks: the first passes already bring the error under the tolerance)
@@ -349,14 +357,21 @@ def generate_walk(plan, skeleton: Skeleton, options: WalkOptions | None = None) 
         err = zmp - p_model
         score = float(np.max(np.linalg.norm(err, axis=-1)))
         diagnostics[f"zmp_error_pass_{it + 1}_m"] = score
-        if best is None or score < best[0]:
-            best = (score, planned, tracks, poses)
-        elif score > 1.5 * best[0]:
-            break  # diverging: keep the best pass
-        padded = np.vstack((np.repeat(err[:1], lead, 0), err, np.repeat(err[-1:], lead, 0)))
-        dc, _, _, _ = preview_control(padded, 1 / fps, z_c, g, preview=preview, frames=T)
-        root_xz = root_xz - dc[lead : lead + T]
-    _, (root, leg_rots), tracks, poses = best
+        if best is None or score <= 1.5 * best[0]:  # (a little worse than the best: go on from here)
+            padded = np.vstack((np.repeat(err[:1], lead, 0), err, np.repeat(err[-1:], lead, 0)))
+            dc, _, _, _ = preview_control(padded, 1 / fps, z_c, g, preview=preview, frames=T)
+            here = (score, planned, tracks, poses, root_xz, dc[lead : lead + T])
+            if best is not None and score >= best[0]:
+                step *= 0.5  # (worse: shorter steps from here on)
+            best = here if best is None or score < best[0] else best
+        else:  # (overshot: step again from the best pass, half as far)
+            step *= 0.5
+            if step < _MIN_FILTER_STEP:
+                break  # (no shorter step helps: keep the best pass)
+            here = best
+        root_xz = here[4] - step * here[5]
+    _, (root, leg_rots), tracks, poses, _, _ = best
+    diagnostics["dynamics_step"] = step
     local = legs.finish(leg_rots)
     clip = Clip(skeleton, t, root, local, fps)
     diagnostics["keys"] = int(kt.size)
