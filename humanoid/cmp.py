@@ -35,27 +35,106 @@ import numpy as np
 
 from .balance import G, zmp_of_points
 
-__all__ = ["CUTOFF", "low_pass", "cmp_of", "separation"]
+__all__ = ["CUTOFF", "butter_low", "lfilter", "filtfilt", "low_pass", "cmp_of", "separation"]
 
 #: The low-pass cutoff of the segment paths, Hz.
 CUTOFF = 6.0
 
 
+def butter_low(order: int, wn: float) -> tuple[np.ndarray, np.ndarray]:
+    """The digital Butterworth low-pass ``(b, a)`` of ``order`` at ``wn`` (a fraction of the
+    Nyquist frequency), as ``scipy.signal.butter(order, wn)`` designs it: the analog prototype's
+    poles, the cutoff pre-warped, the bilinear transform (the same coefficients; numpy alone, so
+    a check needs no scipy import, which costs a first run about half a second)."""
+    m = np.arange(-order + 1, order, 2, dtype=np.float64)
+    warped = 4.0 * np.tan(np.pi * wn / 2.0)
+    p = warped * -np.exp(1j * np.pi * m / (2 * order))
+    k = warped ** order * np.real(1.0 / np.prod(4.0 - p))
+    return k * np.real(np.poly(-np.ones(order))), np.real(np.poly((4.0 + p) / (4.0 - p)))
+
+
+_BLOCK = 32  # samples: the linear filter's block (its recursion steps from block to block)
+
+
+def _companion(a: np.ndarray) -> np.ndarray:
+    """The state matrix of the transposed direct form II (``scipy.signal.lfilter``'s states)."""
+    n = a.size - 1
+    A = np.zeros((n, n))
+    A[:, 0] = -a[1:]
+    A[np.arange(n - 1), np.arange(1, n)] = 1.0
+    return A
+
+
+def lfilter(b: np.ndarray, a: np.ndarray, x: np.ndarray, zi: np.ndarray) -> np.ndarray:
+    """``scipy.signal.lfilter(b, a, x, axis=0, zi=zi)[0]`` for ``x (N, M)``, states ``zi (n, M)``,
+    ``a[0] == 1``: the same recursion, taken a block of :data:`_BLOCK` samples at a time (each
+    block's response to its inputs and to its starting state by matrix products, the state carried
+    from block to block), so numpy runs it without a loop over samples."""
+    n = a.size - 1
+    N, M = x.shape
+    A = _companion(a)
+    B = b[1:] - a[1:] * b[0]
+    L = min(_BLOCK, N)
+    P = np.empty((L + 1, n, n))  # A^j
+    P[0] = np.eye(n)
+    for j in range(1, L + 1):
+        P[j] = A @ P[j - 1]
+    O = np.ascontiguousarray(P[:L, 0, :])  # output j of a block from its starting state
+    h = np.empty(L)  # the impulse response
+    h[0] = b[0]
+    h[1:] = O[: L - 1] @ B
+    d = np.arange(L)[:, None] - np.arange(L)[None, :]
+    H = np.where(d >= 0, h[np.maximum(d, 0)], 0.0)
+    R = np.ascontiguousarray((P[L - 1::-1] @ B).T)  # the end state from the block's inputs
+    K = -(-N // L)
+    xp = np.zeros((K * L, M))
+    xp[:N] = x
+    X = xp.reshape(K, L, M).transpose(1, 0, 2).reshape(L, K * M)  # column k·M + m: block k of channel m
+    # (einsum, not matmul: a product this size wakes the BLAS's threads, which then spin against
+    # the compiled kernels' on a small machine: every later step of a check ran 10x slower)
+    RX = np.einsum("il,lc->ic", R, X).reshape(n, K, M)
+    S = np.empty((n, K, M))  # each block's starting state
+    s = zi
+    for k in range(K):
+        S[:, k] = s
+        s = P[L] @ s + RX[:, k]
+    Y = np.einsum("jl,lc->jc", H, X) + np.einsum("ji,ic->jc", O, S.reshape(n, K * M))
+    return Y.reshape(L, K, M).transpose(1, 0, 2).reshape(K * L, M)[:N]
+
+
+def filtfilt(b: np.ndarray, a: np.ndarray, x) -> np.ndarray:
+    """``scipy.signal.filtfilt(b, a, x, axis=0)`` (its defaults: odd extension by
+    ``3 max(len(a), len(b))`` samples, each pass started in the steady state of its first sample):
+    forward, then backward, by :func:`lfilter`. Equal to scipy's to rounding (≈1e-15 of the signal's
+    size at a 6 Hz cutoff sampled at 24–60 Hz, 1e-13 at 120 Hz: with the poles nearer 1 the
+    recursion rounds differently). ``x (N, ...)`` with ``N`` above the padding."""
+    x = np.asarray(x, dtype=np.float64)
+    shape = x.shape
+    x = x.reshape(shape[0], -1)
+    pad = 3 * max(a.size, b.size)
+    if shape[0] <= pad:
+        raise ValueError(f"filtfilt: {shape[0]} samples, the padding needs more than {pad}")
+    ext = np.concatenate((2 * x[:1] - x[pad:0:-1], x, 2 * x[-1:] - x[-2:-(pad + 2):-1]))
+    n = a.size - 1
+    zi = np.linalg.solve(np.eye(n) - _companion(a), b[1:] - a[1:] * b[0])  # (scipy.signal.lfilter_zi)
+    y = lfilter(b, a, ext, zi[:, None] * ext[:1])
+    y = lfilter(b, a, y[::-1], zi[:, None] * y[-1:])[::-1]
+    return y[pad:-pad].reshape(shape)
+
+
 def low_pass(t, x, cutoff: float = CUTOFF) -> np.ndarray:
     """``x (T, ...)`` low-passed along time: 4th-order Butterworth at ``cutoff`` Hz, zero phase
-    (``scipy.signal.filtfilt``). The clip's frame rate is its median frame interval; unchanged
+    (:func:`filtfilt`, as ``scipy.signal.filtfilt``). The clip's frame rate is its median frame interval; unchanged
     (a copy) when the Nyquist frequency is not above the cutoff or the clip is too short to filter."""
-    from scipy.signal import butter, filtfilt
-
     t = np.asarray(t, dtype=np.float64)
     x = np.asarray(x, dtype=np.float64)
     if t.size < 2:
         return x.copy()
     fs = 1.0 / float(np.median(np.diff(t)))
-    b, a = butter(4, cutoff / (fs / 2.0)) if cutoff < fs / 2.0 else (None, None)
+    b, a = butter_low(4, cutoff / (fs / 2.0)) if cutoff < fs / 2.0 else (None, None)
     if b is None or t.size <= 3 * max(len(a), len(b)):
         return x.copy()
-    return filtfilt(b, a, x, axis=0)
+    return filtfilt(b, a, x)
 
 
 def cmp_of(t, seg, m, *, g: float = G, ground_height=0.0, cutoff: float | None = CUTOFF) -> np.ndarray:

@@ -53,6 +53,7 @@ DRIFT_TOL = 0.002
 PENETRATION_TOL = 0.002
 #: How far one foot may pass into the other, at most (m): the sole outlines' own rounding.
 FEET_OVERLAP_TOL = 0.001
+_FEET_APART = 0.01  # m: outlines' bounding boxes further apart than this are not tested (they cannot overlap)
 _FEET_CHUNK = 1 << 15  # frames at a time: the overlap test's tables stay small on any clip
 
 # The field's foot-skating measure (REFERENCE §7): a foot point below 5 cm that moves
@@ -411,7 +412,8 @@ def _feet_apart(posed: PosedClip, pos_all: np.ndarray, sites: Sequence[str], by_
     Two feet whose height spans meet overlap by the separating-axis depth of their outlines
     (:func:`~humanoid.geometry.convex_overlap`): a swing foot that passes through the planted
     one, or two footprints on top of each other, is caught on the frame it happens, and a
-    swing foot that passes above the other's ankle is not."""
+    swing foot that passes above the other's ankle is not. Frames whose outlines' bounding boxes
+    are a centimetre apart or more (most: the feet a step apart) are 0 without the test."""
     skeleton = posed.skeleton
     (a, ma), (b, mb) = by_foot.items()
     rest = skeleton.site_positions(*skeleton.rest_pose(), [sites[k] for k in (*ma, *mb)])[:, [0, 2]]
@@ -436,6 +438,10 @@ def _feet_apart(posed: PosedClip, pos_all: np.ndarray, sites: Sequence[str], by_
             h_joints = heights_above(ground, posed.world_pos[lo:hi][:, joints[side]])
             span[side] = (h_sites.min(-1), np.maximum(h_sites.max(-1), h_joints.max(-1)))
         meet = (span[a][0] <= span[b][1]) & (span[b][0] <= span[a][1])
+        # outlines whose bounding boxes are more than _FEET_APART apart along x or z cannot overlap
+        # (the separating-axis depth is negative there, reported 0): only the other frames are tested
+        xa, xb = pos[:, oa][..., [0, 2]], pos[:, ob][..., [0, 2]]
+        meet &= np.all((xa.min(1) <= xb.max(1) + _FEET_APART) & (xb.min(1) <= xa.max(1) + _FEET_APART), axis=-1)
         if meet.any():
             f = np.flatnonzero(meet)
             depth[lo + f] = convex_overlap(pos[f][:, oa][..., [0, 2]], pos[f][:, ob][..., [0, 2]])

@@ -65,6 +65,7 @@ the midline angles at every strike, the right foot's cycles mirrored (the yaws n
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Mapping
 
@@ -296,9 +297,38 @@ class Events:
     note: str = ""
 
 
-def _kinematic_events(posed, roles, d) -> Events:
-    from scipy.signal import find_peaks
+def find_peaks(x, height: float, distance: int) -> np.ndarray:
+    """``scipy.signal.find_peaks(x, height=height, distance=distance)[0]`` (numpy alone: no scipy
+    import on a check): the local maxima (a plateau's by its middle sample, rounded down; none at
+    either end), those at least ``height``, then, highest first, each dropping the lower ones
+    closer than ``distance`` samples."""
+    x = np.asarray(x, dtype=np.float64).ravel()
+    if x.size < 3:
+        return np.zeros(0, np.int64)
+    start = np.flatnonzero(np.concatenate(([True], x[1:] != x[:-1])))  # runs of equal samples
+    end = np.append(start[1:], x.size) - 1
+    v = x[start]
+    up = np.zeros(start.size, bool)
+    up[1:-1] = (v[:-2] < v[1:-1]) & (v[2:] < v[1:-1])
+    peaks = ((start + end) // 2)[up]
+    peaks = peaks[x[peaks] >= height]
+    dist = int(math.ceil(distance))
+    keep = np.ones(peaks.size, bool)
+    for j in np.argsort(x[peaks])[::-1]:
+        if not keep[j]:
+            continue
+        k = j - 1
+        while k >= 0 and peaks[j] - peaks[k] < dist:
+            keep[k] = False
+            k -= 1
+        k = j + 1
+        while k < peaks.size and peaks[k] - peaks[j] < dist:
+            keep[k] = False
+            k += 1
+    return peaks[keep].astype(np.int64)
 
+
+def _kinematic_events(posed, roles, d) -> Events:
     P = _Points(posed, roles)
     pel = P.at("sacroiliac")
     leg = float(np.linalg.norm(P.at("l_hip", True) - P.at("l_knee", True))
@@ -310,8 +340,8 @@ def _kinematic_events(posed, roles, d) -> Events:
         ahead = np.sum((P.at(f"{s}_talocrural") - pel)[:, [0, 2]] * d, axis=-1)
         tip_role = f"{s}_tarsal_interphalangeal" if P.has(f"{s}_tarsal_interphalangeal") else f"{s}_metatarsophalangeal"
         behind = -np.sum((P.at(tip_role) - pel)[:, [0, 2]] * d, axis=-1)
-        h = find_peaks(ahead, height=0.1 * leg, distance=gap)[0].astype(np.int64)
-        to[s] = find_peaks(behind, height=0.1 * leg, distance=gap)[0].astype(np.int64)
+        h = find_peaks(ahead, 0.1 * leg, gap)
+        to[s] = find_peaks(behind, 0.1 * leg, gap)
         # a heel strike ends a swing: the same foot's toe off within the second before it (a clip's
         # first frames, e.g. a capture's added T-pose, make spurious peaks)
         k = np.searchsorted(to[s], h) - 1

@@ -106,71 +106,116 @@ def write_reference_curves(cycle: GaitCycle, path, *, source: str) -> Path:
     return p
 
 
-def _at(curve, pct):
-    return float(np.interp(pct, PCT, curve))
+def _at(curves, pct):
+    """``np.interp(pct[c], PCT, curves[c])`` for every row ``c`` at once (numpy's own formula)."""
+    rows = np.arange(curves.shape[0])
+    j = np.clip(np.searchsorted(PCT, pct, side="right") - 1, 0, PCT.size - 1)
+    jn = np.minimum(j + 1, PCT.size - 1)
+    lo, hi = curves[rows, j], curves[rows, jn]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        v = (hi - lo) / (PCT[jn] - PCT[j]) * (pct - PCT[j]) + lo
+    return np.where(pct < PCT[0], curves[:, 0], np.where((j == PCT.size - 1) | (PCT[j] == pct), lo, v))
 
 
 def _win(lo, hi):
-    return (PCT >= lo - 1e-9) & (PCT <= hi + 1e-9)
+    """``(C, 101)`` masks of the samples within ``[lo, hi]`` (each ``(C,)``), as ``events_of`` cuts them."""
+    return (PCT >= np.asarray(lo)[:, None] - 1e-9) & (PCT <= np.asarray(hi)[:, None] + 1e-9)
+
+
+def _argmax_in(curves, w):
+    """Per row, the first index of the largest value where ``w``: (rows, index)."""
+    rows = np.arange(curves.shape[0])
+    return rows, np.argmax(np.where(w, curves, -np.inf), axis=1)
+
+
+def _ptp(c):
+    return c.max(axis=1) - c.min(axis=1)
+
+
+def _events(curves: Mapping[str, np.ndarray], to: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """The events of :func:`events_of` for ``C`` cycles at once: ``curves`` by name ``(C, 101)``
+    (degrees), ``to (C,)`` toe off (percent, NaN for none); ``{key: (values (C,), measured (C,))}``."""
+    out: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+    has_to = np.isfinite(to)
+    C = to.size
+    every = np.ones(C, bool)
+    t = np.where(has_to, to, 50.0)  # (a stand-in where there is no toe off; those rows are not measured)
+    k = curves.get("knee")
+    if k is not None:
+        out["cycle.knee_heel_strike"] = (k[:, 0].copy(), every)
+        if has_to.any():
+            rows, i = _argmax_in(k, _win(np.zeros(C), t / 2.0))
+            out["cycle.knee_loading_peak"], out["cycle.knee_loading_peak_pct"] = (k[rows, i], has_to), (PCT[i], has_to)
+            out["cycle.knee_late_stance_min"] = (np.where(_win(PCT[i], t), k, np.inf).min(axis=1), has_to)
+            k_to = _at(k, t)
+            out["cycle.knee_toe_off"] = (k_to, has_to)
+            rows, j = _argmax_in(k, _win(t, np.full(C, 100.0)))
+            out["cycle.knee_swing_peak"], out["cycle.knee_swing_peak_pct"] = (k[rows, j], has_to), (PCT[j], has_to)
+            # the knee from toe off to the swing peak: its value at toe off, then the samples after
+            # toe off up to the peak's; the largest fall below the running maximum
+            idx = np.arange(PCT.size)
+            seg = _win(t, PCT[j]) & (PCT > t[:, None])
+            first = np.where(seg.any(axis=1), np.argmax(seg, axis=1), PCT.size)
+            path = np.concatenate((k_to[:, None], np.where(idx < first[:, None], k_to[:, None], k)), axis=1)
+            fall = np.maximum.accumulate(path, axis=1) - path
+            keep = np.concatenate((every[:, None], seg), axis=1)
+            out["cycle.knee_swing_dip"] = (np.where(keep, fall, 0.0).max(axis=1), has_to)
+    th = curves.get("thigh")
+    if th is not None:
+        out["cycle.thigh_behind_vertical"] = (-th.min(axis=1), every)
+    a = curves.get("ankle")
+    if a is not None:
+        out["cycle.ankle_loading_plantarflexion"] = (-a[:, _win(np.zeros(1), np.full(1, 20.0))[0]].min(axis=1), every)
+        if has_to.any():
+            out["cycle.ankle_peak_dorsiflexion"] = (np.where(_win(np.zeros(C), t), a, -np.inf).max(axis=1), has_to)
+            out["cycle.ankle_plantarflexion_toe_off"] = (-_at(a, t), has_to)
+            w = _win(t + (100.0 - t) / 3.0, np.full(C, 100.0))
+            out["cycle.ankle_swing_max_abs"] = (np.where(w, np.abs(a), -np.inf).max(axis=1), has_to)
+    toe = curves.get("toe")
+    if toe is not None and has_to.any():
+        out["cycle.toe_dorsiflexion_toe_off"] = (_at(toe, t), has_to)
+    sh = curves.get("shoulder")
+    if sh is not None:
+        out["cycle.shoulder_flexion_ptp"] = (_ptp(sh), every)
+    py, ty = curves.get("pelvis_yaw"), curves.get("thorax_yaw")
+    if py is not None and ty is not None:
+        p = py[:, :100] - py[:, :100].mean(axis=1, keepdims=True)
+        q = ty[:, :100] - ty[:, :100].mean(axis=1, keepdims=True)
+        moves = (_ptp(p) > 1e-9) & (_ptp(q) > 1e-9)
+        if moves.any():
+            # np.corrcoef(p, q)[0, 1], row by row
+            pc, qc = p - p.mean(axis=1, keepdims=True), q - q.mean(axis=1, keepdims=True)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                r = (np.einsum("ij,ij->i", pc, qc) / 99.0 / np.sqrt(np.einsum("ij,ij->i", pc, pc) / 99.0)
+                     / np.sqrt(np.einsum("ij,ij->i", qc, qc) / 99.0))
+                amp = _ptp(ty) / _ptp(py)
+            out["cycle.thorax_pelvis_correlation"] = (np.clip(r, -1.0, 1.0), moves)
+            # xc[s] = Σᵢ q[i] · −p[i − s] (circular): the cross-correlation, by the FFT
+            xc = -np.fft.irfft(np.fft.rfft(q, axis=1) * np.conj(np.fft.rfft(p, axis=1)), n=100, axis=1)
+            s = np.argmax(xc, axis=1)
+            out["cycle.thorax_pelvis_lag"] = (np.abs(np.where(s <= 50, s, s - 100)).astype(np.float64), moves)
+            out["cycle.thorax_pelvis_amplitude"] = (amp, moves)
+    for n in ("head_pitch", "head_yaw"):
+        c = curves.get(n)
+        if c is not None:
+            out[f"cycle.{n}_max_abs"] = (np.abs(c).max(axis=1), every)
+            out[f"cycle.{n}_ptp"] = (_ptp(c), every)
+    tp = curves.get("trunk_pitch")
+    if tp is not None:
+        out["cycle.trunk_pitch_ptp"] = (_ptp(tp), every)
+        x = tp - (tp[:, :1] + (PCT / 100.0) * (tp[:, -1:] - tp[:, :1]))
+        amp = np.abs(np.fft.rfft(x[:, :100], axis=1))[:, 1:7]
+        out["cycle.trunk_pitch_per_stride"] = ((1 + np.argmax(amp, axis=1)).astype(np.float64), amp.max(axis=1) > 1e-9)
+    return out
 
 
 def events_of(curves: Mapping[str, np.ndarray], toe_off_pct: float | None) -> dict[str, float | None]:
     """The events of one cycle (module docstring): ``{figure key: value}`` (degrees, percent of
     the cycle, ratios). ``curves`` by angle name, each ``(101,)`` in **degrees**."""
-    out: dict[str, float | None] = {}
-    to = toe_off_pct if toe_off_pct is not None and math.isfinite(toe_off_pct) else None
-    k = curves.get("knee")
-    if k is not None:
-        out["cycle.knee_heel_strike"] = float(k[0])
-        if to is not None:
-            w = _win(0.0, to / 2.0)
-            i = int(np.flatnonzero(w)[np.argmax(k[w])])
-            out["cycle.knee_loading_peak"], out["cycle.knee_loading_peak_pct"] = float(k[i]), float(PCT[i])
-            w = _win(PCT[i], to)
-            out["cycle.knee_late_stance_min"] = float(k[w].min())
-            out["cycle.knee_toe_off"] = _at(k, to)
-            w = _win(to, 100.0)
-            j = int(np.flatnonzero(w)[np.argmax(k[w])])
-            out["cycle.knee_swing_peak"], out["cycle.knee_swing_peak_pct"] = float(k[j]), float(PCT[j])
-            seg = np.concatenate(([_at(k, to)], k[_win(to, PCT[j]) & (PCT > to)]))
-            out["cycle.knee_swing_dip"] = float(np.max(np.maximum.accumulate(seg) - seg))
-    th = curves.get("thigh")
-    if th is not None:
-        out["cycle.thigh_behind_vertical"] = float(-th.min())
-    a = curves.get("ankle")
-    if a is not None:
-        out["cycle.ankle_loading_plantarflexion"] = float(-a[_win(0.0, 20.0)].min())
-        if to is not None:
-            out["cycle.ankle_peak_dorsiflexion"] = float(a[_win(0.0, to)].max())
-            out["cycle.ankle_plantarflexion_toe_off"] = -_at(a, to)
-            out["cycle.ankle_swing_max_abs"] = float(np.abs(a[_win(to + (100.0 - to) / 3.0, 100.0)]).max())
-    toe = curves.get("toe")
-    if toe is not None and to is not None:
-        out["cycle.toe_dorsiflexion_toe_off"] = _at(toe, to)
-    sh = curves.get("shoulder")
-    if sh is not None:
-        out["cycle.shoulder_flexion_ptp"] = float(np.ptp(sh))
-    py, ty = curves.get("pelvis_yaw"), curves.get("thorax_yaw")
-    if py is not None and ty is not None:
-        p, q = py[:100] - py[:100].mean(), ty[:100] - ty[:100].mean()
-        if np.ptp(p) > 1e-9 and np.ptp(q) > 1e-9:
-            out["cycle.thorax_pelvis_correlation"] = float(np.corrcoef(p, q)[0, 1])
-            xc = np.array([np.dot(q, -np.roll(p, s)) for s in range(100)])
-            s = int(np.argmax(xc))
-            out["cycle.thorax_pelvis_lag"] = float(abs(s if s <= 50 else s - 100))
-            out["cycle.thorax_pelvis_amplitude"] = float(np.ptp(ty) / np.ptp(py))
-    for n in ("head_pitch", "head_yaw"):
-        c = curves.get(n)
-        if c is not None:
-            out[f"cycle.{n}_max_abs"] = float(np.abs(c).max())
-            out[f"cycle.{n}_ptp"] = float(np.ptp(c))
-    tp = curves.get("trunk_pitch")
-    if tp is not None:
-        out["cycle.trunk_pitch_ptp"] = float(np.ptp(tp))
-        x = tp - (tp[0] + (PCT / 100.0) * (tp[-1] - tp[0]))
-        amp = np.abs(np.fft.rfft(x[:100]))[1:7]
-        out["cycle.trunk_pitch_per_stride"] = float(1 + int(np.argmax(amp))) if amp.max() > 1e-9 else None
-    return out
+    to = toe_off_pct if toe_off_pct is not None and math.isfinite(toe_off_pct) else math.nan
+    ev = _events({n: np.asarray(c, dtype=np.float64)[None, :] for n, c in curves.items()}, np.array([to]))
+    return {k: (float(v[0]) if ok[0] else None) for k, (v, ok) in ev.items()
+            if ok[0] or k == "cycle.trunk_pitch_per_stride"}
 
 
 def cycle_events(cycle: GaitCycle) -> dict[str, tuple[float | None, tuple[float, ...]]]:
@@ -179,13 +224,9 @@ def cycle_events(cycle: GaitCycle) -> dict[str, tuple[float | None, tuple[float,
     mean = {n: cycle.mean(n) * deg for n in cycle.curves}
     ev = events_of(mean, cycle.toe_off_pct())
     C = cycle.count("knee")
-    per: dict[str, list] = {k: [] for k in ev}
-    for i in range(C):
-        one = {n: c[i] * deg for n, c in cycle.curves.items() if c.shape[0] == C}
-        for k, v in events_of(one, float(cycle.toe_off["knee"][i])).items():
-            if k in per and v is not None:
-                per[k].append(v)
-    return {k: (v, tuple(per[k])) for k, v in ev.items()}
+    per = _events({n: c * deg for n, c in cycle.curves.items() if c.shape[0] == C},
+                  np.asarray(cycle.toe_off["knee"], dtype=np.float64)) if C else {}
+    return {k: (v, tuple(float(x) for x in per[k][0][per[k][1]]) if k in per else ()) for k, v in ev.items()}
 
 
 def inner_knee_heel_strike(cycle: GaitCycle, min_turn: float = math.radians(10.0)) -> tuple[float | None, int]:
@@ -213,17 +254,33 @@ def pop_ratio(posed, joints=None) -> tuple[float | None, str]:
     Angular velocity from the relative rotation of successive frames of the joint-local rotations
     (``log(q_t⁻¹ q_{t+1}) / Δt`` as a rotation vector), acceleration its difference over the
     mid-interval times: the file as it plays, unfiltered (so a capture's marker noise counts too)."""
-    from . import quat
-
     q = np.asarray(posed.clip.local_rot, dtype=np.float64)
     t = np.asarray(posed.times, dtype=np.float64)
     if t.size < 4:
         return None, "too few frames"
     idx = np.arange(q.shape[1]) if joints is None else np.asarray(sorted(set(int(j) for j in joints)), dtype=np.int64)
-    q = q[:, idx]
-    w = quat.to_rotvec(quat.mul(quat.conj(q[:-1]), q[1:])) / np.diff(t)[:, None, None]
+    # quat.to_rotvec(quat.mul(quat.conj(q[:-1]), q[1:])), the same operations in the same order, on
+    # each component as a (T, J) array (numpy reduces the 3- and 4-long last axes slowly)
+    aw, ax, ay, az = np.moveaxis(q[:, idx], -1, 0)
+    bw, bx, by, bz = aw[1:], ax[1:], ay[1:], az[1:]
+    aw, ax, ay, az = aw[:-1], ax[:-1], ay[:-1], az[:-1]
+    rw = aw * bw + ax * bx + ay * by + az * bz
+    r = [aw * bx - ax * bw - ay * bz + az * by, aw * by + ax * bz - ay * bw - az * bx, aw * bz - ax * by + ay * bx - az * bw]
+    flip = rw < 0  # (quat.canonical)
+    rw = np.where(flip, -rw, rw)
+    r = [np.where(flip, -c, c) for c in r]
+    big = np.maximum(np.maximum(np.abs(r[0]), np.abs(r[1])), np.abs(r[2]))  # (quat.log, by quat._scaled)
+    r = [c / np.where(big > 0, big, 1.0) for c in r]
+    nb = np.sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2])
+    sv = big * nb
+    pos = sv > 0
+    ang = np.arctan2(sv, rw)
+    nb = np.where(pos, nb, 1.0)
+    dt = np.diff(t)[:, None]
+    w = [2.0 * np.where(pos, ang * (c / nb), 0.0) / dt for c in r]  # angular velocity (T-1, J) per axis
     tm = 0.5 * (t[1:] + t[:-1])
-    acc = np.linalg.norm(np.diff(w, axis=0), axis=-1) / np.diff(tm)[:, None]  # (T-2, J)
+    d = [np.diff(c, axis=0) for c in w]
+    acc = np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) / np.diff(tm)[:, None]  # (T-2, J)
     p99 = np.percentile(acc, 99, axis=0)
     moving = p99 > 1e-6
     if not moving.any():
