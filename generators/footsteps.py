@@ -66,10 +66,10 @@ constant                       value                 what it bounds
 :data:`MAX_RISE`               0.29 L (0.25 m)       height change between consecutive footprints
 :data:`MAX_TURN`               45°                   heading change between consecutive footprints
 :data:`MIN_SWING`              0.7 √(L/g) (0.21 s)   the shortest swing the limb can make
-:data:`MAX_SWING_SPEED`        1.5 √(g L) (4.4 m/s)  the swinging foot's mean speed, footprint to
+:data:`MAX_SWING_SPEED`        1.35 √(g L) (3.9 m/s) the swinging foot's mean speed, footprint to
                                                      footprint (the swing leg's inertia moves the
                                                      ZMP out of the stance foot beyond it)
-:data:`MIN_DOUBLE_SUPPORT`     0.085 √(L/g) (25 ms)  both feet down, heel strike to the other
+:data:`MIN_DOUBLE_SUPPORT`     0.165 √(L/g) (49 ms)  both feet down, heel strike to the other
                                                      foot's toe off: the weight's hand-over
 :data:`MAX_TOE_OUT`            20°                   ``GaitParams.toe_out`` either way
 =============================  ====================  =========================================
@@ -97,12 +97,16 @@ parameter                      range                        why
                                                             steps need more knee than 70°
 the steady swing and double    :data:`MAX_SWING_SPEED`,     a fast cadence with a long double
 support                        :data:`MIN_DOUBLE_SUPPORT`   support leaves the swing too little
-                                                            time (0.45 needs ≤ 103 steps/min)
+                                                            time (0.45 needs ≤ 90 steps/min)
 =============================  ===========================  ====================================
 
-The four together keep the speed at Froude number ``v² / (g L)`` ≤ 0.5 (the fastest: steps of
-1.0 L at 143 steps/min with a double support of 0.06, 2.05 m/s), where people break into a run
-(Alexander 1989; Kram, Domingo & Ferris 1997, also in lowered gravity).
+The four together keep the speed at Froude number ``v² / (g L)`` ≤ 0.37 (the fastest: steps of
+1.0 L at 123 steps/min with a double support of 0.10, 1.76 m/s), below the 0.5 where people
+break into a run (Alexander 1989; Kram, Domingo & Ferris 1997, also in lowered gravity). The
+swing speed and the hand-over were narrowed (from 1.5 √(g L) and 0.085 √(L/g)) to what a grid
+of the envelope's corners measured to pass: statures 1.4, 1.75 and 2.2 m, gravities 1, 1.62,
+9.81 and 25 m/s², 24, 60 and 240 frames per second, the fastest cadence at double supports of
+0.05, 0.2 and 0.45 and at the longest steps (139 of 144 corners pass; README).
 
 Planner (:func:`plan_path`)
 ---------------------------
@@ -194,8 +198,8 @@ CROSSOVER_TOLERANCE = 0.025  #: × leg length: landing on the wrong side of the 
 MAX_RISE = 0.29  #: × leg length: height change between consecutive footprints (0.25 m for 0.86 m)
 MAX_TURN = math.radians(45.0)  #: heading change between consecutive footprints
 MIN_SWING = 0.7  #: × √(leg length / gravity): the shortest swing, seconds
-MAX_SWING_SPEED = 1.5  #: × √(gravity × leg length): the swinging foot's mean speed, m/s
-MIN_DOUBLE_SUPPORT = 0.085  #: × √(leg length / gravity): the shortest double support, seconds
+MAX_SWING_SPEED = 1.35  #: × √(gravity × leg length): the swinging foot's mean speed, m/s
+MIN_DOUBLE_SUPPORT = 0.165  #: × √(leg length / gravity): the shortest double support, seconds
 
 # ------------------------------------------------------------------ the walking envelope (GaitParams.check)
 GRAVITY_RANGE = (1.0, 25.0)  #: m/s²
@@ -410,7 +414,7 @@ class GaitParams:
         >>> replace(GaitParams.default_for(0.86), double_support=0.45).check(0.86)
         Traceback (most recent call last):
         ...
-        ValueError: double_support 0.45 at 117 steps/min leaves the swing 0.282 s: the foot would average 5.09 m/s, beyond the 4.36 m/s a walking foot reaches (1.5 × √(g L)) for a leg of 0.860 m at 9.81 m/s²; at this double support the cadence may be at most 100 steps/min, at this cadence the double support at most 0.35
+        ValueError: double_support 0.45 at 117 steps/min leaves the swing 0.282 s: the foot would average 5.09 m/s, beyond the 3.92 m/s a walking foot reaches (1.35 × √(g L)) for a leg of 0.860 m at 9.81 m/s²; at this double support the cadence may be at most 90 steps/min, at this cadence the double support at most 0.28
         """
         leg = _leg(leg_length)
         g = self.gravity

@@ -361,11 +361,12 @@ def test_durations_must_leave_support_and_room_to_swing():
 
 
 def test_swing_too_fast_for_the_limb():
-    # 0.2 s between footfalls: the swing (1 - d) · 0.2 s = 0.16 s is under 0.7 √(L/g) ≈ 0.21 s
+    # 0.2 s between footfalls: the right foot, down until 0.36 s (a 60 ms hand-over), swings in
+    # 0.14 s, under 0.7 √(L/g) ≈ 0.21 s
     times = [0.0, 0.0, 0.3, 0.5, 0.7, 0.9, 1.1]
-    fps = load_footprints(_doc(_timed_rows(times)))
+    fps = load_footprints(_doc(_timed_rows(times, {1: 0.36})))
     limit = 0.7 * math.sqrt(LEG / 9.81)
-    with pytest.raises(FootprintError, match=rf"^footprint 3: the swing from footprint 1 takes 0.160 s .*minimum is {limit:.3f} s"):
+    with pytest.raises(FootprintError, match=rf"^footprint 3: the swing from footprint 1 takes 0.140 s .*minimum is {limit:.3f} s"):
         plan_footprints(fps, GaitParams.default_for(LEG), leg_length=LEG)
     plan_footprints(fps, GaitParams.default_for(LEG))  # without the leg, only the order is checked
 
@@ -619,7 +620,7 @@ def test_planner_rejects_params_outside_the_walking_envelope():
 def test_the_walking_envelope_scales_by_dynamic_similarity(g, leg):
     """Each limit of GaitParams.check sits where its defining condition says, at every leg and
     gravity: the cadence range scales with √(g/L), the steady swing's mean foot speed is
-    1.5 √(gL), the double support lasts 0.085 √(L/g); together they keep the speed under
+    MAX_SWING_SPEED √(gL), the double support lasts MIN_DOUBLE_SUPPORT √(L/g); together they keep the speed under
     Froude 0.5 (the walk–run transition)."""
     base = GaitParams.default_for(leg, gravity=g)
     base.check(leg)
@@ -632,14 +633,14 @@ def test_the_walking_envelope_scales_by_dynamic_similarity(g, leg):
         else:
             with pytest.raises(ValueError, match=r"^cadence is .* steps/min; the walking envelope is"):
                 p.check(leg)
-    # the steady swing: stride 2ℓ in (1 - d) T at most 1.5 √(gL)
+    # the steady swing: stride 2ℓ in (1 - d) T at most MAX_SWING_SPEED √(gL)
     for d in (0.2, 0.45):
-        c_max = 1.5 * math.sqrt(g * leg) * (1 - d) * 60.0 / (2 * base.step_length)
+        c_max = fs.MAX_SWING_SPEED * math.sqrt(g * leg) * (1 - d) * 60.0 / (2 * base.step_length)
         replace(base, double_support=d, cadence=c_max * 0.999).check(leg)
         with pytest.raises(ValueError, match=r"leaves the swing .* beyond the .* a walking foot reaches"):
             replace(base, double_support=d, cadence=c_max * 1.001).check(leg)
-    # the double support: d T at least 0.085 √(L/g)
-    c_max = 60.0 * 0.05 / (0.085 * math.sqrt(leg / g))
+    # the double support: d T at least MIN_DOUBLE_SUPPORT √(L/g)
+    c_max = 60.0 * 0.05 / (fs.MIN_DOUBLE_SUPPORT * math.sqrt(leg / g))
     p = replace(base, step_length=0.3 * leg, double_support=0.05)
     replace(p, cadence=min(c_max, hi) * 0.999).check(leg)
     if c_max < hi:
@@ -665,13 +666,13 @@ def test_footprints_too_fast_for_a_walking_foot_are_refused():
            Footprint("left", (0.1, 1.6), time=2.2)]
     # the right foot covers 1.6 m in the 0.3 s between its toe off and its landing
     with pytest.raises(FootprintError, match=r"^footprint 3: the swing from footprint 1 covers 1.600 m in 0.300 s "
-                                             r"\(5.33 m/s\), faster than a walking foot: the limit is 4.35 m/s"):
+                                             r"\(5.33 m/s\), faster than a walking foot: the limit is 3.92 m/s"):
         plan_footprints(fps, params, leg_length=LEG)
     # both feet down for 10 ms: the left foot lands at 1.0 s, the right lifts at 1.01 s
     fps = [Footprint("left", (0.1, 0.0), time=0.0, duration=0.6), Footprint("right", (-0.1, 0.0), time=0.0, duration=1.01),
            Footprint("left", (0.1, 0.5), time=1.0), Footprint("right", (-0.1, 1.0), time=1.6),
            Footprint("left", (0.1, 1.0), time=2.2)]
-    with pytest.raises(FootprintError, match=r"^footprint 2: both feet are down for 10.0 ms .* takes at least 25"):
+    with pytest.raises(FootprintError, match=r"^footprint 2: both feet are down for 10.0 ms .* takes at least 48.8 ms"):
         plan_footprints(fps, params, leg_length=LEG)
 
 

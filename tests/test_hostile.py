@@ -173,8 +173,8 @@ def test_a_small_file_cannot_take_the_machine(capfd, here):
         (("--fps", "23"), r"fps is 23; a walk is made at 24–240"),
         (("--fps", "1000"), r"fps is 1000; a walk is made at 24–240"),
         (("--double-support", "0.49"), r"double_support is 0\.49; the walking envelope is 0\.05–0\.45"),
-        (("--double-support", "0.45"), r"at this double support the cadence may be at most 100 steps/min"),
-        (("--height", "0.5"), r"stands 0\.500 m tall; a walk is made for statures of 1–2\.2 m"),
+        (("--double-support", "0.45"), r"at this double support the cadence may be at most 90 steps/min"),
+        (("--height", "0.5"), r"stands 0\.500 m tall; a walk is made for statures of 1\.4–2\.2 m"),
         (("--height", "2.3"), r"stands 2\.300 m tall"),
         (("--cadence", "200"), r"cadence is 200 steps/min; the walking envelope is 60–150"),
         (("--step-length", "0.95"), r"step_length is 0\.950 m; the walking envelope ends at 0\.859 m"),
@@ -187,8 +187,8 @@ def test_outside_the_envelope_is_refused(capfd, here, args, match):
 @pytest.mark.parametrize(
     "args",
     [("--gravity", "1.62"), ("--gravity", "1.0"), ("--gravity", "25"), ("--fps", "24"), ("--fps", "240"),
-     ("--double-support", "0.05"), ("--double-support", "0.45", "--cadence", "100"), ("--height", "1.0"),
-     ("--height", "2.2"), ("--cadence", "60"), ("--double-support", "0.1", "--cadence", "150"),
+     ("--double-support", "0.1", "--cadence", "60"), ("--double-support", "0.45", "--cadence", "90"), ("--height", "1.4"),
+     ("--height", "2.2"), ("--cadence", "60"), ("--double-support", "0.15", "--cadence", "150", "--step-length", "0.6"),
      ("--path", "arc:720,1"), ("--path", "hermite:0,0;1,1;0,2;-1,1;0,0")],
     ids=lambda a: " ".join(a),
 )

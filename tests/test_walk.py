@@ -466,7 +466,7 @@ def test_the_frame_rate_envelope(fps, ok):
             WalkOptions(fps=fps)
 
 
-@pytest.mark.parametrize("height, ok", [(0.99, False), (1.0, True), (2.2, True), (2.21, False)])
+@pytest.mark.parametrize("height, ok", [(1.39, False), (1.4, True), (2.2, True), (2.21, False)])
 def test_the_stature_envelope(height, ok):
     import humanoid
     import rigs
@@ -477,7 +477,7 @@ def test_the_stature_envelope(height, ok):
         plan = fs.plan_path(fs.Straight(steps=3), leg_length=skel.leg_length())
         generate_walk(plan, skel)
     else:
-        with pytest.raises(ValueError, match=r"stands .* tall; a walk is made for statures of 1–2.2 m"):
+        with pytest.raises(ValueError, match=r"stands .* tall; a walk is made for statures of 1.4–2.2 m"):
             humanoid.walk(steps=3, rig=skel)
 
 
@@ -552,7 +552,15 @@ def test_a_fast_short_swing_at_240_fps_is_balanced():
     # 657 mm outside its support; a pass worse than the best now halves the step
     import humanoid
 
-    result = humanoid.walk(steps=8, fps=240, double_support=0.45, cadence=99.65)
+    import generators.footsteps as footsteps
+
+    # (a corner of the envelope before it was narrowed to a 1.35 √(gL) swing: the generator still walks it)
+    monkey = pytest.MonkeyPatch()
+    monkey.setattr(footsteps, "MAX_SWING_SPEED", 1.5)
+    try:
+        result = humanoid.walk(steps=8, fps=240, double_support=0.45, cadence=99.65)
+    finally:
+        monkey.undo()
     report = result.report()
     assert report.passed, report.to_table()
     errors = [v for k, v in result.info.items() if k.startswith("zmp_error_pass_")]
@@ -561,8 +569,9 @@ def test_a_fast_short_swing_at_240_fps_is_balanced():
 
 def test_a_small_walker_clears_the_floor_by_a_centimetre():
     # the toes' clearance targets grow with a taller body but do not shrink below the 1.75 m
-    # body's: a 1.0 m walker's 6.9 mm target failed the 1 cm norm at a fast cadence
+    # body's: a 1.0 m walker's 6.9 mm target failed the 1 cm norm at a fast cadence (and a
+    # 1.4 m one's 9.6 mm would graze it)
     import humanoid
 
-    report = humanoid.walk(steps=8, height=1.0, double_support=0.05, cadence=156.9).report()
+    report = humanoid.walk(steps=8, height=1.4, double_support=0.12, cadence=135.0).report()
     assert report.figure("min_toe_clearance").value >= 1.0 and report.passed, report.to_table()

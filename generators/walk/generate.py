@@ -49,9 +49,10 @@ _G_EARTH = 9.81  # m/s²: the gravity the walk's times and accelerations above a
 #: Frames per second the walk is made and checked at: film's 24 to high-speed 240 (below 24
 #: a heel strike falls between frames; above 240 nothing is gained).
 FPS_RANGE = (24.0, 240.0)
-#: Statures (m) of the rigs the walk is for: a six-year-old's (about 1.15 m) and shorter, to the
-#: tallest adults; the gait scales with the leg by dynamic similarity.
-STATURE_RANGE = (1.0, 2.2)
+#: Statures (m) of the rigs the walk is for: adults, the shortest to the tallest (the rigs are
+#: adult bodies, with adult proportions and de Leva's adult segment masses: a child is not a
+#: scaled adult); the gait scales with the leg by dynamic similarity.
+STATURE_RANGE = (1.4, 2.2)
 _REF_STATURE = 1.75  # m: the body the options' lengths are for
 
 
