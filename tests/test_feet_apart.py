@@ -140,3 +140,13 @@ def test_a_bowed_swing_keeps_the_ankle_path_smooth_into_the_stances():
             p = tr.evaluate(t0 + dt * np.arange(-2, 3)).ankle_pos
             v_in, v_out = (p[2] - p[0]) / (2 * dt), (p[4] - p[2]) / (2 * dt)
             assert np.linalg.norm(v_out - v_in) < 0.05, (t0, v_in, v_out)
+
+
+def test_a_closed_hermite_loop_keeps_the_feet_apart():
+    # the other reproduction: the planner moves its overlapping footprints apart, and no
+    # frame brings one foot into the other
+    from generators.walk.api import walk
+
+    result = walk(path="hermite:0,0;1,1;0,2;-1,1;0,0")
+    check = _feet_check(result)
+    assert check.passed and check.value == 0.0 and result.report().passed
