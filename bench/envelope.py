@@ -4,7 +4,7 @@ For every stature × gravity × frame rate, the walk at the envelope's edges: th
 GaitParams.check allows at double supports of 0.05, 0.2 and 0.45, and at the longest steps;
 8 steps each, every check of the report. The README's envelope section quotes its result.
 
-    python bench/envelope.py                       # the README's grid: 144 corners, ~10 min
+    python bench/envelope.py                       # the README's grid: 180 corners, ~10 min
     python bench/envelope.py --statures 1.75 --gravities 9.81 --fps 60
 """
 
@@ -55,7 +55,7 @@ def corners(stature: float, gravity: float) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--statures", default="1.4,1.75,2.2")
-    ap.add_argument("--gravities", default="1.0,1.62,9.81,25")
+    ap.add_argument("--gravities", default="1.0,1.62,3.71,9.81,12")
     ap.add_argument("--fps", default="24,60,240")
     a = ap.parse_args()
     passed = failed = 0
@@ -68,7 +68,11 @@ def main() -> None:
                     if kw is None:
                         print(f"{head}: no such corner (the envelope has no walk there)")
                         continue
-                    report = humanoid.walk(steps=8, height=H, gravity=g, fps=fps, **kw).report()
+                    try:
+                        report = humanoid.walk(steps=8, height=H, gravity=g, fps=fps, **kw).report()
+                    except ValueError as exc:  # (a frame rate outside the envelope at this gravity)
+                        print(f"{head}: refused ({exc})")
+                        continue
                     bad = [f"{c.name} {c.value:.3g}" for c in report.checks if not c.passed]
                     bad += [f"{f.name} {f.value:.3g}" for f in report.figures if f.hard and f.passed is False]
                     passed, failed = passed + report.passed, failed + (not report.passed)

@@ -87,8 +87,10 @@ with ``√(g / L)`` and speeds with ``√(g L)``; the figures in brackets are fo
 =============================  ===========================  ====================================
 parameter                      range                        why
 =============================  ===========================  ====================================
-``gravity``                    1.0–25 m/s²                  :data:`GRAVITY_RANGE`: below 1 m/s² a
-                                                            step takes seconds; Jupiter is 24.8
+``gravity``                    1.0–12 m/s²                  :data:`GRAVITY_RANGE`: below 1 m/s² a
+                                                            step takes seconds; the Moon 1.62,
+                                                            Mars 3.71, Earth 9.81 (at 25 the
+                                                            ZMP left the support at corners)
 ``double_support``             0.05–0.45 of the cycle       :data:`DOUBLE_SUPPORT_RANGE`: race
                                                             walking to the slowest shuffle
 ``cadence``                    60–150 steps/min at the      :data:`CADENCE_RANGE`: slow to brisk
@@ -103,10 +105,12 @@ support                        :data:`MIN_DOUBLE_SUPPORT`   support leaves the s
 The four together keep the speed at Froude number ``v² / (g L)`` ≤ 0.37 (the fastest: steps of
 1.0 L at 123 steps/min with a double support of 0.10, 1.76 m/s), below the 0.5 where people
 break into a run (Alexander 1989; Kram, Domingo & Ferris 1997, also in lowered gravity). The
-swing speed and the hand-over were narrowed (from 1.5 √(g L) and 0.085 √(L/g)) to what a grid
-of the envelope's corners measured to pass: statures 1.4, 1.75 and 2.2 m, gravities 1, 1.62,
-9.81 and 25 m/s², 24, 60 and 240 frames per second, the fastest cadence at double supports of
-0.05, 0.2 and 0.45 and at the longest steps (139 of 144 corners pass; README).
+swing speed, the hand-over and the gravity were narrowed (from 1.5 √(g L), 0.085 √(L/g) and
+25 m/s²), and the walk's frame rate is held in its own time (``generate._check_walk_rate``), to
+what a grid of the envelope's corners measured to pass (``bench/envelope.py``: statures 1.4,
+1.75 and 2.2 m, gravities 1, 1.62, 3.71, 9.81 and 12 m/s², 24, 60 and 240 frames per second,
+the fastest cadence at double supports of 0.05, 0.2 and 0.45 and at the longest steps: all 132
+corners admitted pass).
 
 Planner (:func:`plan_path`)
 ---------------------------
@@ -202,7 +206,7 @@ MAX_SWING_SPEED = 1.35  #: × √(gravity × leg length): the swinging foot's me
 MIN_DOUBLE_SUPPORT = 0.165  #: × √(leg length / gravity): the shortest double support, seconds
 
 # ------------------------------------------------------------------ the walking envelope (GaitParams.check)
-GRAVITY_RANGE = (1.0, 25.0)  #: m/s²
+GRAVITY_RANGE = (1.0, 12.0)  #: m/s²
 DOUBLE_SUPPORT_RANGE = (0.05, 0.45)  #: fraction of the gait cycle with both feet down
 CADENCE_RANGE = (60.0, 150.0)  #: steps/min for a 0.86 m leg at 9.81 m/s², scaled by √(g / L)
 MAX_GAIT_STEP = 1.0  #: × leg length: the steady step
@@ -402,7 +406,8 @@ class GaitParams:
         lo, hi = GRAVITY_RANGE
         if not lo <= self.gravity <= hi:
             raise ValueError(f"gravity is {self.gravity:g} m/s²; the walking envelope is {lo:g}–{hi:g} m/s² "
-                             "(below it a step takes seconds; Jupiter's is 24.8)")
+                             "(below it a step takes seconds; above it, past 1.2 g, the walk's balance was not "
+                             "measured to hold: at 25 m/s² the ZMP left the support by 12-15 mm)")
 
     def check(self, leg_length: float) -> None:
         """Raise ``ValueError`` unless this gait is inside the walking envelope for a leg of

@@ -21,7 +21,7 @@ from typing import Iterable, Iterator
 
 from .errors import HumanoidError
 
-__all__ = ["replacing", "Outputs", "OutputError", "Interrupted", "interrupts"]
+__all__ = ["replacing", "Outputs", "OutputError", "Interrupted", "interrupts", "held"]
 
 _TMP_ROOM = len(".tmp-") + 8  # mkstemp's prefix and random part, added to a name for its temporary file
 
@@ -61,12 +61,12 @@ def replacing(path, *, suffix: str | None = None) -> Iterator[Path]:
     'done'
     """
     target = Path(os.fspath(path))
-    with _held():
+    with held():
         tmp = _temporary(target, suffix)
     try:
         yield tmp
         try:
-            with _held():
+            with held():
                 _install(tmp, target)
         except Interrupted as exc:  # (it came while the file was renamed)
             exc.written = not tmp.exists()
@@ -84,7 +84,7 @@ _holding = {"depth": 0, "pending": []}  # (the interrupt handler's state: held s
 
 
 @contextlib.contextmanager
-def _held() -> Iterator[None]:
+def held() -> Iterator[None]:
     """Inside the block the stop signals wait: a temporary file is made and recorded, or all
     outputs renamed, as one step; a signal that came meanwhile is raised as the block ends.
 
@@ -100,6 +100,9 @@ def _held() -> Iterator[None]:
         signum = _holding["pending"][0]
         _holding["pending"].clear()
         raise Interrupted(signum)
+
+
+_held = held
 
 
 def _temporary(target: Path, suffix: str | None) -> Path:
@@ -195,7 +198,7 @@ class Outputs:
         if st is not None and not stat.S_ISREG(st.st_mode):
             raise OutputError(f"{what} {shown}: is not a regular file (a device or a pipe); write to a file")
         try:  # (the one sure test that a file can be made there: /proc, a read-only mount, a full quota)
-            with _held():
+            with held():
                 os.unlink(_temporary(target, None))
         except OSError as exc:
             raise OutputError(f"{what} {shown}: a file cannot be made in {_shown(parent)} "
@@ -218,12 +221,12 @@ class Outputs:
         temps: dict[Path, Path] = {}
         try:
             try:
-                with _held():
+                with held():
                     for target, _, _ in self._outputs:
                         temps[target] = _temporary(target, None)
                 yield _Temporaries(temps)
                 try:
-                    with _held():  # (all renamed, or none)
+                    with held():  # (all renamed, or none)
                         for target in list(temps):
                             _install(temps[target], target)
                             del temps[target]

@@ -97,7 +97,10 @@ _BLOCK = 512  # frames converted at a time while authoring time samples
 
 
 def _pxr():
-    from pxr import Gf, Sdf, Usd, UsdGeom, UsdSkel, Vt  # noqa: F401  (imported here: `import humanoid` stays cheap)
+    from .atomic import held
+
+    with held():  # (a signal during the first import would be swallowed by usd-core's module set-up: raised after it)
+        from pxr import Gf, Sdf, Usd, UsdGeom, UsdSkel, Vt  # noqa: F401  (imported here: `import humanoid` stays cheap)
 
     return Sdf, Usd, UsdGeom, UsdSkel, Vt
 

@@ -157,8 +157,8 @@ def test_with_speed_keeps_steps_and_sets_cadence():
         (dict(step_width=-0.01), "step_width must be >= 0"),
         (dict(toe_out=math.radians(30)), "toe_out of 30° is beyond the limit ±20°"),
         (dict(gravity=0.0), "gravity must be positive"),
-        (dict(gravity=0.99), "gravity is 0.99 m/s²; the walking envelope is 1–25 m/s²"),
-        (dict(gravity=25.5), "gravity is 25.5 m/s²; the walking envelope is 1–25 m/s²"),
+        (dict(gravity=0.99), "gravity is 0.99 m/s²; the walking envelope is 1–12 m/s²"),
+        (dict(gravity=12.5), "gravity is 12.5 m/s²; the walking envelope is 1–12 m/s²"),
         (dict(cadence=True), "cadence must be a number"),
     ],
 )
@@ -615,8 +615,8 @@ def test_planner_rejects_params_outside_the_walking_envelope():
         plan_path(Straight(steps=6), too_long, leg_length=LEG)
 
 
-@pytest.mark.parametrize("g", [1.0, 1.62, 9.81, 25.0])
-@pytest.mark.parametrize("leg", [0.49, 0.86, 1.08])  # statures of 1.0, 1.75 and 2.2 m
+@pytest.mark.parametrize("g", [1.0, 1.62, 9.81, 12.0])
+@pytest.mark.parametrize("leg", [0.69, 0.86, 1.08])  # statures of 1.4, 1.75 and 2.2 m
 def test_the_walking_envelope_scales_by_dynamic_similarity(g, leg):
     """Each limit of GaitParams.check sits where its defining condition says, at every leg and
     gravity: the cadence range scales with √(g/L), the steady swing's mean foot speed is
@@ -802,7 +802,7 @@ def test_hermite_curve_plan(params):
 
 # ---------------------------------------------------------------------- property: planned paths are valid
 legs = st.floats(0.5, 1.1)
-gravities = st.sampled_from([1.62, 3.71, 9.81, 24.8])
+gravities = st.sampled_from([1.62, 3.71, 9.81, 12.0])
 
 
 @st.composite

@@ -167,9 +167,11 @@ def test_a_small_file_cannot_take_the_machine(capfd, here):
 @pytest.mark.parametrize(
     "args, match",
     [
-        (("--gravity", "0.99"), r"gravity is 0\.99 m/s²; the walking envelope is 1–25 m/s²"),
-        (("--gravity", "1e-6"), r"gravity is 1e-06 m/s²; the walking envelope is 1–25 m/s²"),
-        (("--gravity", "25.5"), r"gravity is 25\.5 m/s²"),
+        (("--gravity", "0.99"), r"gravity is 0\.99 m/s²; the walking envelope is 1–12 m/s²"),
+        (("--gravity", "1e-6"), r"gravity is 1e-06 m/s²; the walking envelope is 1–12 m/s²"),
+        (("--gravity", "12.5"), r"gravity is 12\.5 m/s²"),
+        (("--gravity", "1.62", "--fps", "120"), r"fps 120 at gravity 1\.62 m/s² samples the walk as 295 fps would an "
+                                                r"Earth walk .* the frame rate must be 24–97\.53 fps"),
         (("--fps", "23"), r"fps is 23; a walk is made at 24–240"),
         (("--fps", "1000"), r"fps is 1000; a walk is made at 24–240"),
         (("--double-support", "0.49"), r"double_support is 0\.49; the walking envelope is 0\.05–0\.45"),
@@ -186,7 +188,8 @@ def test_outside_the_envelope_is_refused(capfd, here, args, match):
 
 @pytest.mark.parametrize(
     "args",
-    [("--gravity", "1.62"), ("--gravity", "1.0"), ("--gravity", "25"), ("--fps", "24"), ("--fps", "240"),
+    [("--gravity", "1.62"), ("--gravity", "1.0"), ("--gravity", "12"), ("--fps", "24"), ("--fps", "240"),
+     ("--gravity", "1.62", "--fps", "97"),
      ("--double-support", "0.1", "--cadence", "60"), ("--double-support", "0.45", "--cadence", "90"), ("--height", "1.4"),
      ("--height", "2.2"), ("--cadence", "60"), ("--double-support", "0.15", "--cadence", "150", "--step-length", "0.6"),
      ("--path", "arc:720,1"), ("--path", "hermite:0,0;1,1;0,2;-1,1;0,0")],

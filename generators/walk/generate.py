@@ -56,6 +56,20 @@ STATURE_RANGE = (1.4, 2.2)
 _REF_STATURE = 1.75  # m: the body the options' lengths are for
 
 
+def _check_walk_rate(fps: float, g: float) -> None:
+    """The frame rate in the walk's own time within :data:`FPS_RANGE`: a walk under gravity ``g``
+    is an Earth walk slowed by ``√(g_Earth / g)`` (:func:`_time_scale`), so ``fps`` frames per
+    second sample it as ``fps · √(g_Earth / g)`` would an Earth walk (under the Moon's gravity,
+    60 fps are 148 of an Earth walk's; 240 fps, 590, were not measured to keep the balance)."""
+    lo, hi = FPS_RANGE
+    rate = fps * _time_scale(g)
+    if not lo * (1 - 1e-9) <= rate <= hi * (1 + 1e-9):
+        a, b = max(lo, lo / _time_scale(g)), min(hi, hi / _time_scale(g))
+        raise ValueError(f"fps {fps:g} at gravity {g:g} m/s² samples the walk as {rate:.0f} fps would an Earth walk "
+                         f"(it is {_time_scale(g):.3g} × slower); the envelope is {lo:g}–{hi:g} of those: at "
+                         f"{g:g} m/s² the frame rate must be {a:.4g}–{b:.4g} fps")
+
+
 def _time_scale(g: float) -> float:
     """How much slower a walk is under gravity ``g`` than on Earth: by dynamic similarity (equal
     Froude numbers) times scale by ``√(g_Earth / g)`` and accelerations by ``g / g_Earth``, so that
@@ -278,6 +292,7 @@ def generate_walk(plan, skeleton: Skeleton, options: WalkOptions | None = None) 
     last_on = float(max(rows.t_on[-1], rows.t_on[-2]))
     end = float(getattr(plan, "end_time", last_on + settle))
     end = max(end, last_on + settle)
+    _check_walk_rate(fps, g)
     check_clip("the walk", end - start, fps, skeleton.num_joints)
     t = frame_times(start, end, fps)
     T = t.size
