@@ -95,8 +95,8 @@ parameter                      range                        why
                                                             walking to the slowest shuffle
 ``cadence``                    60–150 steps/min at the      :data:`CADENCE_RANGE`: slow to brisk
                                reference, scaled            walking (normal 90–125, REFERENCE §4)
-``step_length``                ≤ 1.0 L (0.86 m)             :data:`MAX_GAIT_STEP`: longer steady
-                                                            steps need more knee than 70°
+``step_length``                ≤ 1.0 L (0.86 m); 0.85 L at  :func:`max_gait_step`: longer steady
+                               a double support of 0.45     steps need more knee than 70°
 the steady swing and double    :data:`MAX_SWING_SPEED`,     a fast cadence with a long double
 support                        :data:`MIN_DOUBLE_SUPPORT`   support leaves the swing too little
                                                             time (0.45 needs ≤ 90 steps/min)
@@ -109,8 +109,8 @@ swing speed, the hand-over and the gravity were narrowed (from 1.5 √(g L), 0.0
 25 m/s²), and the walk's frame rate is held in its own time (``generate._check_walk_rate``), to
 what a grid of the envelope's corners measured to pass (``bench/envelope.py``: statures 1.4,
 1.75 and 2.2 m, gravities 1, 1.62, 3.71, 9.81 and 12 m/s², 24, 60 and 240 frames per second,
-the fastest cadence at double supports of 0.05, 0.2 and 0.45 and at the longest steps: all 132
-corners admitted pass).
+the fastest cadence at double supports of 0.05, 0.2 and 0.45 and with the longest steps at 0.2
+and 0.45: 164 of the 165 corners admitted pass; README).
 
 Planner (:func:`plan_path`)
 ---------------------------
@@ -185,6 +185,8 @@ __all__ = [
     "DOUBLE_SUPPORT_RANGE",
     "CADENCE_RANGE",
     "MAX_GAIT_STEP",
+    "GAIT_STEP_PER_DOUBLE_SUPPORT",
+    "max_gait_step",
     "MAX_TOE_OUT",
     "START_SHIFT",
     "CLOSING_STEP",
@@ -209,7 +211,11 @@ MIN_DOUBLE_SUPPORT = 0.165  #: × √(leg length / gravity): the shortest double
 GRAVITY_RANGE = (1.0, 12.0)  #: m/s²
 DOUBLE_SUPPORT_RANGE = (0.05, 0.45)  #: fraction of the gait cycle with both feet down
 CADENCE_RANGE = (60.0, 150.0)  #: steps/min for a 0.86 m leg at 9.81 m/s², scaled by √(g / L)
-MAX_GAIT_STEP = 1.0  #: × leg length: the steady step
+MAX_GAIT_STEP = 1.0  #: × leg length: the steady step (at double supports up to 0.25; see max_gait_step)
+#: × leg length per unit of double support beyond 0.25: over a long double support the hip moves
+#: less while the foot swings, so the foot swings further past it, and the knee past 70° (at 0.45
+#: and steps of 1.0 L: 82°)
+GAIT_STEP_PER_DOUBLE_SUPPORT = 0.75
 MAX_TOE_OUT = math.radians(20.0)  #: |GaitParams.toe_out|; keeps 2 × toe-out below MAX_TURN
 
 # ------------------------------------------------------------------ timing of starts and stops
@@ -432,10 +438,12 @@ class GaitParams:
                 f"(slow to brisk walking: {CADENCE_RANGE[0]:g}–{CADENCE_RANGE[1]:g} for a {_REF_LEG} m leg on Earth, "
                 "scaled by dynamic similarity)"
             )
-        if self.step_length > MAX_GAIT_STEP * leg:
+        longest = max_gait_step(self.double_support) * leg
+        if self.step_length > longest * (1 + 1e-9):
             raise ValueError(
-                f"step_length is {self.step_length:.3f} m; the walking envelope ends at {MAX_GAIT_STEP * leg:.3f} m "
-                f"({MAX_GAIT_STEP:g} × leg length {leg:.3f} m: longer steady steps need more than 70° of knee in swing)"
+                f"step_length is {self.step_length:.3f} m; the walking envelope ends at {longest:.3f} m at a double "
+                f"support of {self.double_support:g} ({max_gait_step(self.double_support):.3g} × leg length {leg:.3f} m: "
+                "longer steady steps, or longer double supports, need more than 70° of knee in swing)"
             )
         d, T = self.double_support, self.step_time
         swing, stride = (1.0 - d) * T, 2.0 * self.step_length
@@ -626,6 +634,13 @@ def _check_sequence(fps: Sequence[Footprint]) -> None:
             f"footprints {n - 2} and {n - 1} end the walk standing: their stances must end together, "
             f"got {a:.3f} s and {b:.3f} s"
         )
+
+
+def max_gait_step(double_support: float) -> float:
+    """The longest steady step, × leg length, at a double support (fraction of the cycle):
+    :data:`MAX_GAIT_STEP` up to 0.25, then shorter by :data:`GAIT_STEP_PER_DOUBLE_SUPPORT` per
+    unit (0.925 at 0.35, 0.85 at 0.45), as the corners of the envelope measured the swing knee."""
+    return min(MAX_GAIT_STEP, MAX_GAIT_STEP + GAIT_STEP_PER_DOUBLE_SUPPORT * (0.25 - float(double_support)))
 
 
 def min_swing_time(leg_length: float, gravity: float = _REF_GRAVITY) -> float:

@@ -180,6 +180,8 @@ def test_a_small_file_cannot_take_the_machine(capfd, here):
         (("--height", "2.3"), r"stands 2\.300 m tall"),
         (("--cadence", "200"), r"cadence is 200 steps/min; the walking envelope is 60–150"),
         (("--step-length", "0.95"), r"step_length is 0\.950 m; the walking envelope ends at 0\.859 m"),
+        (("--double-support", "0.45", "--cadence", "80", "--step-length", "0.75"),
+         r"step_length is 0\.750 m; the walking envelope ends at 0\.730 m at a double support of 0\.45"),
     ],
 )
 def test_outside_the_envelope_is_refused(capfd, here, args, match):
