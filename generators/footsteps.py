@@ -259,12 +259,23 @@ def _left(heading):
 def _real(value, what: str, error=FootprintError) -> float:
     if isinstance(value, float) and math.isfinite(value):  # the common case, first (bool is no float)
         return float(value)
+    if value is None:  # (a file's null)
+        raise error(f"{what} must be a number, got None")
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise error(f"{what} must be a number, got {type(value).__name__} {shown(repr(value))}")
-    value = float(value)
+    try:
+        value = float(value)
+    except OverflowError:  # an integer beyond floats (a file's 1000...0): not finite either
+        raise error(f"{what} must be finite, got an integer of {len(str(abs(value)))} digits") from None
     if not math.isfinite(value):
         raise error(f"{what} must be finite, got {value}")
     return value
+
+
+def _f3(x: float, sign: str = "", digits: int = 3) -> str:
+    """A length or time in a message: to the millimetre or millisecond, or in 4 significant figures when
+    it is absurd (a footprint 1e300 m away is not printed in 300 digits)."""
+    return f"{x:{sign}.{digits}f}" if abs(x) < 1e9 else f"{x:{sign}.4g}"
 
 
 def _leg(leg_length) -> float:
@@ -586,12 +597,12 @@ def _check_sequence(fps: Sequence[Footprint]) -> None:
             continue
         if k == 1 and t < prev:
             raise FootprintError(
-                f"footprint 1: field 'time': {t:.3f} s is earlier than footprint 0's {prev:.3f} s "
+                f"footprint 1: field 'time': {_f3(t)} s is earlier than footprint 0's {_f3(prev)} s "
                 "(the two standing footprints may share a time, no more)"
             )
         if k > 1 and t <= prev:
             raise FootprintError(
-                f"footprint {k}: field 'time': {t:.3f} s is not later than footprint {k - 1}'s {prev:.3f} s; "
+                f"footprint {k}: field 'time': {_f3(t)} s is not later than footprint {k - 1}'s {_f3(prev)} s; "
                 "landing times must strictly increase (only footprints 0 and 1 may share one)"
             )
     for k in range(n):
@@ -601,21 +612,21 @@ def _check_sequence(fps: Sequence[Footprint]) -> None:
         nxt = fps[k + 1].time if k + 1 < n else None
         if nxt is not None and off <= nxt:
             raise FootprintError(
-                f"footprint {k}: field 'duration': {fps[k].duration:.3f} s ends the stance at {off:.3f} s, "
-                f"not after footprint {k + 1} lands at {nxt:.3f} s: no foot would be on the ground "
+                f"footprint {k}: field 'duration': {_f3(fps[k].duration)} s ends the stance at {_f3(off)} s, "
+                f"not after footprint {k + 1} lands at {_f3(nxt)} s: no foot would be on the ground "
                 "(a walk always keeps one down)"
             )
         again = fps[k + 2].time if k + 2 < n else None
         if again is not None and off >= again:
             raise FootprintError(
-                f"footprint {k}: field 'duration': {fps[k].duration:.3f} s keeps the foot planted until {off:.3f} s, "
-                f"but it lands on footprint {k + 2} at {again:.3f} s: it cannot swing"
+                f"footprint {k}: field 'duration': {_f3(fps[k].duration)} s keeps the foot planted until {_f3(off)} s, "
+                f"but it lands on footprint {k + 2} at {_f3(again)} s: it cannot swing"
             )
     a, b = fps[-2].toe_off, fps[-1].toe_off
     if a is not None and b is not None and abs(a - b) > _TIME_TOL:
         raise FootprintError(
             f"footprints {n - 2} and {n - 1} end the walk standing: their stances must end together, "
-            f"got {a:.3f} s and {b:.3f} s"
+            f"got {_f3(a)} s and {_f3(b)} s"
         )
 
 
@@ -659,22 +670,22 @@ def validate(footprints: Sequence[Footprint], leg_length: float, params: GaitPar
             continue
         if land - off < shortest:
             raise FootprintError(
-                f"footprint {k}: the swing from footprint {k - 2} takes {land - off:.3f} s "
-                f"(toe off {off:.3f} s, heel strike {land:.3f} s), too fast for the limb: the minimum is "
+                f"footprint {k}: the swing from footprint {k - 2} takes {_f3(land - off)} s "
+                f"(toe off {_f3(off)} s, heel strike {_f3(land)} s), too fast for the limb: the minimum is "
                 f"{shortest:.3f} s ({MIN_SWING:g} × √(L/g)) {at}"
             )
         reach = float(np.linalg.norm(fps[k].world_pos - fps[k - 2].world_pos))
         if reach > fastest * (land - off):
             raise FootprintError(
-                f"footprint {k}: the swing from footprint {k - 2} covers {reach:.3f} m in {land - off:.3f} s "
+                f"footprint {k}: the swing from footprint {k - 2} covers {_f3(reach)} m in {_f3(land - off)} s "
                 f"({reach / (land - off):.2f} m/s), faster than a walking foot: the limit is {fastest:.2f} m/s "
                 f"({MAX_SWING_SPEED:g} × √(g L)) {at}"
             )
         lift = fps[k - 1].toe_off
         if lift is not None and lift - land < handover:
             raise FootprintError(
-                f"footprint {k}: both feet are down for {(lift - land) * 1e3:.1f} ms (it lands at {land:.3f} s, "
-                f"footprint {k - 1}'s foot lifts at {lift:.3f} s): the weight's hand-over takes at least "
+                f"footprint {k}: both feet are down for {_f3((lift - land) * 1e3, digits=1)} ms (it lands at {_f3(land)} s, "
+                f"footprint {k - 1}'s foot lifts at {_f3(lift)} s): the weight's hand-over takes at least "
                 f"{handover * 1e3:.1f} ms ({MIN_DOUBLE_SUPPORT:g} × √(L/g)) {at}"
             )
 
@@ -711,20 +722,20 @@ def _check_step(fps: list, k: int, leg: float) -> None:
     step = float(np.linalg.norm(b.world_pos - a.world_pos))
     if step > MAX_STEP * leg:
         raise FootprintError(
-            f"footprint {k}: step of {step:.3f} m from footprint {k - 1} exceeds the reach limit "
+            f"footprint {k}: step of {_f3(step)} m from footprint {k - 1} exceeds the reach limit "
             f"{MAX_STEP * leg:.3f} m ({MAX_STEP:g} × leg length) {leg_txt}"
         )
     if k >= 2:
         stride = float(np.linalg.norm(b.world_pos - fps[k - 2].world_pos))
         if stride > MAX_STRIDE * leg:
             raise FootprintError(
-                f"footprint {k}: stride of {stride:.3f} m from footprint {k - 2} (the same foot) exceeds the "
+                f"footprint {k}: stride of {_f3(stride)} m from footprint {k - 2} (the same foot) exceeds the "
                 f"reach limit {MAX_STRIDE * leg:.3f} m ({MAX_STRIDE:g} × leg length) {leg_txt}"
             )
     across = float((b.position - a.position) @ _left(a.heading))  # + is a's left
     if abs(across) > MAX_LATERAL * leg:
         raise FootprintError(
-            f"footprint {k}: sideways step of {abs(across):.3f} m from footprint {k - 1} exceeds the limit "
+            f"footprint {k}: sideways step of {_f3(abs(across))} m from footprint {k - 1} exceeds the limit "
             f"{MAX_LATERAL * leg:.3f} m ({MAX_LATERAL:g} × leg length) {leg_txt}"
         )
     outward = across if b.side == "left" else -across
@@ -732,7 +743,7 @@ def _check_step(fps: list, k: int, leg: float) -> None:
         wrong = "right" if b.side == "left" else "left"
         raise FootprintError(
             f"footprint {k}: the {b.side} foot crosses over the {a.side} foot of footprint {k - 1}: it lands "
-            f"{-outward:.3f} m to that foot's {wrong} (across footprint {k - 1}'s heading), beyond the "
+            f"{_f3(-outward)} m to that foot's {wrong} (across footprint {k - 1}'s heading), beyond the "
             f"tolerance {CROSSOVER_TOLERANCE * leg:.3f} m ({CROSSOVER_TOLERANCE:g} × leg length)"
         )
     turn = float(wrap_angle(b.heading - a.heading))
@@ -744,7 +755,7 @@ def _check_step(fps: list, k: int, leg: float) -> None:
     rise = b.height - a.height
     if abs(rise) > MAX_RISE * leg:
         raise FootprintError(
-            f"footprint {k}: height change of {rise:+.3f} m from footprint {k - 1} exceeds the limit "
+            f"footprint {k}: height change of {_f3(rise, '+')} m from footprint {k - 1} exceeds the limit "
             f"{MAX_RISE * leg:.3f} m per step ({MAX_RISE:g} × leg length) {leg_txt}"
         )
 
@@ -800,8 +811,8 @@ def plan_footprints(
         if times[k] <= times[k - 1]:
             given = "given" if fps[k].time is not None else "filled in from the cadence"
             raise FootprintError(
-                f"footprint {k}: field 'time': {times[k]:.3f} s ({given}) is not later than footprint {k - 1}'s "
-                f"{times[k - 1]:.3f} s; landing times must strictly increase"
+                f"footprint {k}: field 'time': {_f3(times[k])} s ({given}) is not later than footprint {k - 1}'s "
+                f"{_f3(times[k - 1])} s; landing times must strictly increase"
             )
     given_ends = [times[k] + fps[k].duration for k in (n - 2, n - 1) if fps[k].duration is not None]
     end = max(given_ends) if given_ends else times[-1] + SETTLE * T
@@ -1282,6 +1293,13 @@ _GAIT_FIELDS = tuple(f.name for f in fields(GaitParams)) + ("speed",)
 _UNITS = {"length": ("m",), "angle": ("deg", "rad"), "time": ("s",)}
 
 
+def _once(obj, at: str) -> None:
+    """Refuse an object of the file with a key given twice: which of the two was meant is not known."""
+    twice = getattr(obj, "duplicates", None)
+    if twice:
+        raise FootprintError(f"{at}field {shown(repr(twice[0]))} given twice")
+
+
 @dataclass(frozen=True, eq=False)
 class FootprintFile:
     """A footprint file read once: its document and its name (for messages). Both
@@ -1294,10 +1312,10 @@ class FootprintFile:
     def read(cls, path) -> "FootprintFile":
         """Read a footprint file: a regular file, its size and nesting capped (humanoid.limits)."""
         from humanoid.errors import FileFormatError
-        from humanoid.files import read_json
+        from humanoid.files import read_json, remembering_duplicates
 
         try:
-            doc = read_json(path)
+            doc = read_json(path, object_pairs_hook=remembering_duplicates)
         except FileFormatError as exc:
             raise FootprintError(str(exc)) from None
         if not isinstance(doc, dict):
@@ -1321,6 +1339,7 @@ def _angle_scale(doc: dict, where: str) -> float:
     units = doc.get("units", {})
     if not isinstance(units, dict):
         raise FootprintError(f"{where}'units' must be an object like {{\"angle\": \"deg\"}}")
+    _once(units, f"{where}units: ")
     for key, value in units.items():
         if key not in _UNITS:
             raise FootprintError(f"{where}units: unknown field {shown(repr(key))}; allowed: {', '.join(_UNITS)}")
@@ -1353,15 +1372,17 @@ def load_footprints(source) -> list[Footprint]:
     ------
     FootprintError
         Naming the file, the footprint's index and the field: a wrong type, a non-finite
-        number, an unknown field (listing the allowed ones), a missing field, ...
+        number, an unknown field (listing the allowed ones), a missing field, a field given
+        twice, ...
     """
     doc, where = _read(source)
+    _once(doc, where)
     for key in doc:
         if key not in _TOP_FIELDS:
             raise FootprintError(f"{where}unknown top-level field {shown(repr(key))}; allowed: {', '.join(_TOP_FIELDS)}")
     if "format" in doc and doc["format"] != FORMAT:
         raise FootprintError(f"{where}'format' must be {FORMAT!r}, got {shown(repr(doc['format']))}")
-    if "version" in doc and doc["version"] != VERSION:
+    if "version" in doc and (doc["version"] != VERSION or isinstance(doc["version"], bool)):  # (true == 1)
         raise FootprintError(f"{where}unsupported version {shown(repr(doc['version']))}; this reader knows version {VERSION}")
     scale = _angle_scale(doc, where)
     rows = doc.get("footprints")
@@ -1373,6 +1394,7 @@ def load_footprints(source) -> list[Footprint]:
         at = f"{where}footprint {k}: "
         if not isinstance(row, dict):
             raise FootprintError(f"{at}must be an object with fields {', '.join(_FOOTPRINT_FIELDS)}")
+        _once(row, at)
         for key in row:
             if key not in _FOOTPRINT_FIELDS:
                 raise FootprintError(f"{at}unknown field {shown(repr(key))}; allowed: {', '.join(_FOOTPRINT_FIELDS)}")
@@ -1405,6 +1427,7 @@ def load_gait(source, leg_length: float) -> GaitParams:
     at = f"{where}gait: "
     if not isinstance(gait, dict):
         raise FootprintError(f"{at}must be an object with fields {', '.join(_GAIT_FIELDS)}")
+    _once(gait, at)
     for key in gait:
         if key not in _GAIT_FIELDS:
             raise FootprintError(f"{at}unknown field {shown(repr(key))}; allowed: {', '.join(_GAIT_FIELDS)}")

@@ -8,13 +8,14 @@ from __future__ import annotations
 
 import os
 import stat
+import sys
 from pathlib import Path
 from types import MappingProxyType
 
 from .errors import FileFormatError
 from .limits import MAX_BVH_BYTES, MAX_JSON_BYTES, MAX_JSON_DEPTH, MAX_USD_BYTES, Limit, shown
 
-__all__ = ["READERS", "WRITERS", "extension", "check_input", "read_bytes", "read_text", "read_json", "read_clip", "write_clip"]
+__all__ = ["READERS", "WRITERS", "extension", "check_input", "read_bytes", "read_text", "read_json", "JsonObject", "remembering_duplicates", "read_clip", "write_clip"]
 
 #: Extensions read, and what.
 READERS = MappingProxyType({".usda": "UsdSkel", ".usdc": "UsdSkel", ".usd": "UsdSkel", ".usdz": "UsdSkel", ".bvh": "BVH"})
@@ -87,12 +88,32 @@ def read_text(path, what: str = "", limit: Limit = MAX_JSON_BYTES) -> str:
         raise FileFormatError(f"{at}: not UTF-8 text (byte {exc.start}: {data[exc.start:exc.start + 1]!r})") from None
 
 
+class JsonObject(dict):
+    """A JSON object that remembers the keys given twice in ``duplicates`` (json keeps only the last)."""
+
+    __slots__ = ("duplicates",)
+
+
+def remembering_duplicates(pairs) -> JsonObject:
+    """An ``object_pairs_hook`` for :func:`read_json`: objects as :class:`JsonObject`, so that a reader can
+    refuse a key given twice (which of the two was meant is not known)."""
+    obj = JsonObject()
+    obj.duplicates = []
+    for key, value in pairs:
+        if key in obj:
+            obj.duplicates.append(key)
+        obj[key] = value
+    return obj
+
+
 def read_json(path, what: str = "", limit: Limit = MAX_JSON_BYTES, depth: Limit = MAX_JSON_DEPTH, *, object_pairs_hook=None):
     """A JSON file's document, read with a size cap and a nesting cap (checked before parsing:
     Python's parser would recurse into a deeply nested file until the stack runs out)."""
     import json
 
     text = read_text(path, what, limit)
+    if text.startswith("\ufeff"):  # a byte order mark (Windows editors write one): ignored, as RFC 8259 allows
+        text = text[1:]
     at = f"{what} {shown(os.fspath(path))}".strip()
     deepest = _json_depth(text)
     if deepest > int(depth):
@@ -101,6 +122,11 @@ def read_json(path, what: str = "", limit: Limit = MAX_JSON_BYTES, depth: Limit 
         return json.loads(text, object_pairs_hook=object_pairs_hook)
     except json.JSONDecodeError as exc:
         raise FileFormatError(f"{at}: not valid JSON: {exc.msg} at line {exc.lineno} column {exc.colno}") from None
+    except ValueError as exc:  # (Python's cap on an integer's digits, met while parsing: the number is no length)
+        if "integer string conversion" not in str(exc):
+            raise
+        raise FileFormatError(f"{at}: holds an integer of more than {sys.get_int_max_str_digits()} digits; "
+                              "no number of the toolkit has that many") from None
     except RecursionError:  # (beyond the depth check: never, but a clear line rather than a traceback)
         raise FileFormatError(f"{at}: nested too deep to read") from None
 

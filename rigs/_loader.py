@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from humanoid.errors import FileFormatError, SkeletonError
-from humanoid.files import read_json
+from humanoid.files import read_json, remembering_duplicates
 from humanoid.skeleton import Site, Skeleton
 
 __all__ = [
@@ -52,22 +52,6 @@ _AXES = ("x", "y", "z")
 # The joint masses must add up to the header's reference_mass to this relative
 # tolerance (the files store masses to 1 mg; a real mismatch is a typo).
 _MASS_SUM_RTOL = 1e-6
-
-
-class _Object(dict):
-    """A JSON object that remembers keys given twice (json keeps only the last)."""
-
-    __slots__ = ("duplicates",)
-
-
-def _object_pairs(pairs) -> _Object:
-    obj = _Object()
-    obj.duplicates = []
-    for k, v in pairs:
-        if k in obj:
-            obj.duplicates.append(k)
-        obj[k] = v
-    return obj
 
 
 # ---------------------------------------------------------------------- arguments
@@ -116,7 +100,7 @@ def load_file(path, *, height: float | None = None, mass: float | None = None) -
     height, mass = check_body_size(height, mass)
     path = Path(path)
     where = str(path)
-    doc = read_json(path, object_pairs_hook=_object_pairs)  # (a regular file, size and nesting capped)
+    doc = read_json(path, object_pairs_hook=remembering_duplicates)  # (a regular file, size and nesting capped)
     header, rows, sites = _validate(doc, where)
 
     ref_h = header["reference_stature"]
