@@ -260,7 +260,8 @@ def core_walk(draw):
         argv += ["--toe-out", num(draw(st.floats(0.0, 12.0)))]
     if draw(st.booleans()):
         argv += ["--mass", num(draw(st.floats(50, 100)))]
-    argv += ["--fps", draw(CORE_FPS)]
+    # (frame rates of the walk's own time within 24-240: at g, fps x sqrt(9.81 / g))
+    argv += ["--fps", draw(CORE_FPS.filter(lambda f: 24 <= float(f) * math.sqrt(G0 / (g or G0)) <= 240))]
     return argv
 
 
@@ -394,10 +395,12 @@ def core_documents(draw):
     if rad or draw(st.booleans()):
         doc["units"] = {"length": "m", "angle": "rad" if rad else "deg", "time": "s"}
     if timing != "all" or draw(st.booleans()):
-        gait = {"cadence": params.cadence, "double_support": params.double_support, "gravity": params.gravity}
+        # (with its step length: a gait block without one is held to the default step's swing speed,
+        # which a slow core cadence on the Moon may exceed though the file's own steps are short)
+        gait = {"cadence": params.cadence, "double_support": params.double_support, "gravity": params.gravity,
+                "step_length": params.step_length}
         if draw(st.booleans()):  # the same tempo as a speed
             gait["speed"] = params.speed
-            gait["step_length"] = params.step_length
             del gait["cadence"]
         doc["gait"] = gait
     if draw(st.booleans()):
@@ -817,7 +820,7 @@ def test_found_by_hypothesis_a_byte_order_mark_is_ignored(capfd, tmp_path):
                        "--report", "r.json"], expect=PASSES)
 
 
-@pytest.mark.xfail(reason="the motion generator's (generators/walk), not the input's: fixed separately", strict=False)
+@pytest.mark.xfail(reason="the motion generator's (generators/walk), not the input's: fixed separately", strict=True)
 @pytest.mark.parametrize("argv", [
     # zmp.max_outside 14.7 mm (limit 10), zmp.inside_fraction 98.6 %: passes at 24, 60 and 120 fps, at double
     # support 0.25, at steps of 0.8 leg lengths
@@ -866,7 +869,7 @@ MOON_PAUSE = """{"gait": {"cadence": 36.58937306833968, "double_support": 0.25, 
     {"side": "right", "position": [-0.097125, 3.437], "heading": 0.0, "height": 0.0}]}"""
 
 
-@pytest.mark.xfail(reason="the motion generator's (generators/walk), not the input's: fixed separately", strict=False)
+@pytest.mark.xfail(reason="the motion generator's (generators/walk), not the input's: fixed separately", strict=True)
 @pytest.mark.parametrize("text", [MOON_ARC, MOON_PAUSE], ids=["moon arc", "moon pause"])
 def test_found_by_hypothesis_footprint_files_that_fail_their_checks(capfd, tmp_path, text):
     with scratch(tmp_path):
