@@ -102,11 +102,8 @@ def held() -> Iterator[None]:
         raise Interrupted(signum)
 
 
-_held = held
-
-
 def _temporary(target: Path, suffix: str | None) -> Path:
-    """A new empty temporary file beside ``target`` (call it inside :func:`_held`, with what
+    """A new empty temporary file beside ``target`` (call it inside :func:`held`, with what
     records it for removal)."""
     fd, name = tempfile.mkstemp(
         prefix=f".{target.name}.tmp-", suffix=target.suffix if suffix is None else suffix, dir=target.parent

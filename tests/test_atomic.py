@@ -9,7 +9,7 @@ import threading
 
 import pytest
 
-from humanoid.atomic import Interrupted, Outputs, _held, interrupts, replacing
+from humanoid.atomic import Interrupted, Outputs, held, interrupts, replacing
 
 
 def _signal_self(signum=signal.SIGINT):
@@ -19,7 +19,7 @@ def _signal_self(signum=signal.SIGINT):
 def test_a_signal_inside_a_held_step_is_raised_when_it_ends():
     done = []
     with interrupts(), pytest.raises(Interrupted) as caught:
-        with _held():
+        with held():
             _signal_self(signal.SIGTERM)
             for _ in range(1000):  # (bytecodes enough for Python to run its handler)
                 pass
@@ -37,7 +37,7 @@ def test_a_signal_taken_by_another_thread_still_waits_for_the_step():
     try:
         done = []
         with interrupts(), pytest.raises(Interrupted):
-            with _held():
+            with held():
                 signal.pthread_sigmask(signal.SIG_BLOCK, [signal.SIGINT])
                 try:
                     _signal_self()

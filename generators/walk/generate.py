@@ -34,7 +34,7 @@ from humanoid.skeleton import Skeleton
 
 from .com_plan import preview_control, zmp_reference
 from .swing_paths import bow_swings
-from .tracks import FootTrack, foot_model
+from .tracks import FootTrack, foot_model, foot_yaw, place_outline
 from .upper_body import upper_body_keys
 
 __all__ = ["FPS_RANGE", "STATURE_RANGE", "WalkOptions", "WalkDetail", "generate_walk", "keys_only_errors", "walk_ground", "walk_norms", "debug_geometry"]
@@ -504,12 +504,8 @@ def _check_soles(plan, skel) -> None:
     local = {side: foot_model(skel, side).outline for side in ("left", "right")}  # (x, z) about the footprint's point
     n = max(len(local["left"]), len(local["right"]))
     pad = {s: np.vstack((v, np.repeat(v[-1:], n - len(v), 0))) for s, v in local.items()}  # (repeats: no edge)
-    shape = np.stack([pad[f.side] for f in fps])  # (N, n, 2)
-    h = np.array([f.heading for f in fps])[:, None]
-    c, sn = np.cos(h), np.sin(h)
-    x, z = shape[..., 0], shape[..., 1]  # heading h turns +Z towards +X: x' = x cos h + z sin h, z' = z cos h - x sin h
-    pos = np.array([f.position for f in fps])[:, None, :]
-    outline = np.stack([x * c + z * sn, z * c - x * sn], -1) + pos
+    outline = place_outline(np.stack([pad[f.side] for f in fps]), np.array([f.position for f in fps]),
+                            np.array([f.heading for f in fps]))  # (N, n, 2)
     overlap = convex_overlap(outline[:-1], outline[1:])
     bad = np.flatnonzero(overlap > SOLE_OVERLAP_TOLERANCE)
     if bad.size:
@@ -643,8 +639,8 @@ def _signals(rows: _Rows, tracks, poses, t, plan, com_xz, fps, g, opts: WalkOpti
     events_o += [(last_on + 0.3 * ts, 0.0), (t[-1], 0.0)]
     o = _eased_events(t, events_o)
     # body heading: mean of the feet's headings (their toe-out cancels), smoothed
-    yaw_l = _foot_yaw(poses["left"].foot_rot)
-    yaw_r = _foot_yaw(poses["right"].foot_rot)
+    yaw_l = foot_yaw(poses["left"].foot_rot)
+    yaw_r = foot_yaw(poses["right"].foot_rot)
     heading = np.unwrap(yaw_l + 0.5 * _wrap(yaw_r - yaw_l))
     heading = _gaussian(heading, 0.12 * ts * fps)
     # lean into turns and with acceleration: from the planned CoM's acceleration in the body frame
@@ -657,11 +653,6 @@ def _signals(rows: _Rows, tracks, poses, t, plan, com_xz, fps, g, opts: WalkOpti
     roll = -0.5 * np.arctan2(a_lat, g)  # positive a_lat (towards +left) → lean left = negative roll about +Z
     lean = opts.trunk_lean * np.clip(speed / max(float(np.percentile(np.abs(speed), 90)), 1e-6), 0, 1.2)
     return dict(s=s, o=o, heading=heading, roll=roll, lean=lean, opts=opts, ts=ts)
-
-
-def _foot_yaw(q):
-    fwd = quat.rotate(q, np.array([0.0, 0.0, 1.0]))
-    return np.arctan2(fwd[:, 0], fwd[:, 2])
 
 
 # ---------------------------------------------------------------------- pelvis height

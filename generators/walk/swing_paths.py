@@ -26,10 +26,9 @@ from dataclasses import replace
 
 import numpy as np
 
-from humanoid import quat
 from humanoid.geometry import convex_overlap
 
-from .tracks import FootTrack, side_bump
+from .tracks import FootTrack, foot_yaw, place_outline, side_bump
 
 __all__ = ["CLEARANCE", "bow_swings"]
 
@@ -38,14 +37,6 @@ CLEARANCE = 0.01
 _PHASES = np.linspace(0.05, 0.95, 19)  # where a swing is tested
 _MAX_BOW = 0.5  # m: the most a swing is bowed to keep clear (then it goes as close as it can)
 _ROUNDS = 14  # bisection steps: 0.5 m / 2¹⁴ = 0.03 mm
-
-
-def _placed(outline: np.ndarray, anchor_xz: np.ndarray, heading: np.ndarray) -> np.ndarray:
-    """The outline ``(K, 2)`` at anchors ``(..., 2)`` and headings ``(...)``: ``(..., K, 2)``
-    (heading h turns +Z towards +X: x' = x cos h + z sin h, z' = z cos h − x sin h)."""
-    c, s = np.cos(heading)[..., None], np.sin(heading)[..., None]
-    x, z = outline[:, 0], outline[:, 1]
-    return np.stack((x * c + z * s, z * c - x * s), axis=-1) + anchor_xz[..., None, :]
 
 
 def _grown(outline: np.ndarray, by: float) -> np.ndarray:
@@ -81,13 +72,12 @@ def bow_swings(tracks: dict[str, FootTrack]) -> dict[str, FootTrack]:
         t_sw = np.array([[a.t_off + u * (b.t_on - a.t_off) for u in _PHASES] for a, b in zip(st[:-1], st[1:])])
         pose = bare.evaluate(t_sw.ravel())
         ankle = pose.ankle_pos.reshape(n_sw, _PHASES.size, 3)
-        fwd = quat.rotate(pose.foot_rot, np.array([0.0, 0.0, 1.0])).reshape(n_sw, _PHASES.size, 3)
-        heading = np.arctan2(fwd[..., 0], fwd[..., 2])
+        heading = foot_yaw(pose.foot_rot).reshape(n_sw, _PHASES.size)
         off = track.model.ankle_off
         # the flat foot's anchor under its ankle (the ankle offset turned with the heading)
         c, s = np.cos(heading), np.sin(heading)
         anchor = np.stack((ankle[..., 0] - (off[0] * c + off[2] * s), ankle[..., 2] - (off[2] * c - off[0] * s)), -1)
-        swing_outline = _placed(track.model.outline, anchor, heading)  # (n_sw, P, K, 2)
+        swing_outline = place_outline(track.model.outline, anchor, heading)  # (n_sw, P, K, 2)
         bump = side_bump(_PHASES)[None, :, None, None]
         lateral = np.zeros((n_sw, 2))
         for k, (a, b) in enumerate(zip(st[:-1], st[1:])):
@@ -96,7 +86,7 @@ def bow_swings(tracks: dict[str, FootTrack]) -> dict[str, FootTrack]:
             if not planted:
                 lateral[k] = base
                 continue
-            walls = np.stack([_grown(_placed(other.model.outline, o.anchor[[0, 2]], np.array(o.heading)), CLEARANCE)
+            walls = np.stack([_grown(place_outline(other.model.outline, o.anchor[[0, 2]], np.array(o.heading)), CLEARANCE)
                               for o in planted])  # (W, K, 2)
 
             def hits(bow: np.ndarray) -> bool:

@@ -38,7 +38,7 @@ from humanoid import compiled, quat
 from humanoid.geometry import support_polygon
 from humanoid.skeleton import Skeleton
 
-__all__ = ["FootModel", "Stance", "FootTrack", "foot_model", "FootPose", "lift_bumps", "side_bump"]
+__all__ = ["FootModel", "Stance", "FootTrack", "foot_model", "FootPose", "lift_bumps", "side_bump", "place_outline", "foot_yaw"]
 
 FOOT_FLAT_AT = 0.08 / 0.60  # of the stance
 _STEP_UP = 0.02  # metres: a height change above this is a stair, not uneven ground
@@ -67,6 +67,22 @@ def side_bump(tau) -> np.ndarray:
     slope and curvature at both ends (the ankle's path stays C² into the stances)."""
     tau = np.asarray(tau, dtype=np.float64)
     return 64.0 * (tau * (1.0 - tau)) ** 3
+
+
+def place_outline(outline, anchor_xz, heading) -> np.ndarray:
+    """A sole outline ``(..., K, 2)`` (``FootModel.outline``: ``(x, z)`` about the anchor, heading 0)
+    on anchors ``(..., 2)`` at headings ``(...)``: ``(..., K, 2)`` (heading h turns +Z towards +X:
+    x' = x cos h + z sin h, z' = z cos h − x sin h)."""
+    outline, heading = np.asarray(outline, dtype=np.float64), np.asarray(heading, dtype=np.float64)
+    c, s = np.cos(heading)[..., None], np.sin(heading)[..., None]
+    x, z = outline[..., 0], outline[..., 1]
+    return np.stack((x * c + z * s, z * c - x * s), axis=-1) + np.asarray(anchor_xz, dtype=np.float64)[..., None, :]
+
+
+def foot_yaw(foot_rot) -> np.ndarray:
+    """The heading of feet turned by ``foot_rot (..., 4)``: where their +Z points, about +Y."""
+    fwd = quat.rotate(foot_rot, np.array([0.0, 0.0, 1.0]))
+    return np.arctan2(fwd[..., 0], fwd[..., 2])
 
 
 def _ry(h) -> np.ndarray:
