@@ -59,12 +59,12 @@ def test_the_accelerated_passes_run_only_for_walks_the_relaxed_ones_leave_above_
 
 
 def test_the_walk_the_relaxed_passes_stalled_on_is_taken_under_the_tolerance():
-    """101 fps, double support 0.3: the relaxed passes' departure stuck at 78-95 mm, the step
-    halved to 1e-5; with the accelerated passes the best is under the 15 mm tolerance and the
-    ZMP inside the support polygon."""
+    """101 fps, double support 0.3: the relaxed passes' departure once stuck at 78-95 mm, the step
+    halved to 1e-5 (with the scripted heel rise; with the heel fitted to the body the relaxed
+    passes reach it, and the accelerated ones are held by the synthetic departure above): the
+    best pass is under the 15 mm tolerance and the ZMP inside the support polygon."""
     r = humanoid.walk(path="straight:3", double_support=0.296875, cadence=104.045, fps=101)
     scores = [v for k, v in r.info.items() if k.startswith("zmp_error_pass_")]
     assert min(scores) <= 0.015
-    assert r.info["dynamics_accelerated_passes"] >= 1
     rep = r.report()
     assert rep.passed, rep.failures

@@ -193,11 +193,12 @@ def test_the_keys_alone_stay_close_to_the_clip(rig):
 
 def test_the_stance_leg_is_not_crouched_and_pushes_off(rig):
     """The pelvis rides the stance legs' reach: the knee's loading peak and the centre of mass's
-    rise and fall near normal walking (REFERENCE §4: 15–20°, ≈4.6 cm); the rear foot rolls
-    over its toes at push-off (toes 55–65°, knee ≈ 40° at toe off)."""
+    rise and fall near normal walking (REFERENCE §4: 15–20°, ≈4.6 cm; the steady strides': the
+    first full stride's, leaving the standing start, and the last, coming to a stop, bend further,
+    25–35°); the rear foot rolls over its toes at push-off (toes 55–65°, knee ≈ 40° at toe off)."""
     plan = _plan(rig, fs.Straight(steps=12))
     report = generate_walk(plan, rig).report()
-    assert report.figure("knee_peak_loading").value <= 22.0
+    assert float(np.median(report.figure("knee_peak_loading").samples)) <= 20.0
     assert 3.5 <= report.figure("com_vertical_excursion").value <= 6.0
     assert 50.0 <= report.figure("toe_peak_dorsiflexion").value <= 65.0
     assert 33.0 <= report.figure("knee_at_toe_off").value <= 47.0
@@ -336,15 +337,32 @@ def _foot_pose_by_definition(track, t):
         tau = np.clip((t - tb["ho"][k]) / d, 0.0, 1.0)
         theta = track.toe_off_pitch * tb["roll_out"][k]
         soft = tb["soft"][k]
-        pitch = np.where(soft, -theta * tau * tau * (3 - 2 * tau), -theta * (1.5 * tau**2 - 0.5 * tau**3))
-        return pitch, np.where(soft, -6 * theta * tau * (1 - tau), -theta * (3.0 * tau - 1.5 * tau**2)) / d
+        c, e = tb["roll_shape"][k, 0], tb["roll_shape"][k, 1]  # θ (c τ² + e τ³ + (1 − c − e) τ⁴), fitted to the body
+        q = 1.0 - c - e
+        pitch = np.where(soft, -theta * tau * tau * (3 - 2 * tau), -theta * (c * tau**2 + e * tau**3 + q * tau**4))
+        return pitch, np.where(soft, -6 * theta * tau * (1 - tau), -theta * (2 * c * tau + 3 * e * tau**2 + 4 * q * tau**3)) / d
 
-    def pitch_profile(tau, p0, m0, p1, m1):  # cubic Hermite pieces through (0, p0, m0), (0.5, 0, p1 − p0), (1, p1, m1)
+    def hermite(u, y0, m0, y1, m1):  # (the slopes per unit u)
+        return (2 * u**3 - 3 * u**2 + 1) * y0 + (u**3 - 2 * u**2 + u) * m0 + (-2 * u**3 + 3 * u**2) * y1 + (u**3 - u**2) * m1
+
+    lowest = np.radians(2.0) - m.toe_dorsiflexion  # (the most heel-up a swinging foot pitches: 2° inside the toes' range)
+
+    def pitch_profile(tau, p0, m0, p1, m1):  # cubic Hermite pieces through (0, p0, m0), (0.5, 0, p1 − p0), (1, p1, m1) ...
         first = tau <= 0.5
         a, b = np.where(first, p0, 0.0), np.where(first, 0.0, p1)
         ma, mb = np.where(first, m0, p1 - p0), np.where(first, p1 - p0, m1)
         u = np.where(first, tau, tau - 0.5) / 0.5
-        return (2 * u**3 - 3 * u**2 + 1) * a + (u**3 - 2 * u**2 + u) * 0.5 * ma + (-2 * u**3 + 3 * u**2) * b + (u**3 - u**2) * 0.5 * mb
+        out = hermite(u, a, 0.5 * ma, b, 0.5 * mb)
+        # ... but a first half dipping below `lowest` (found here by sampling it) comes to rest there
+        # instead: a monotone piece to (τb, lowest, 0), τb = 3 (lowest − p0) / m0, then on to level
+        lo_first = np.min(hermite(np.linspace(0, 1, 4001)[:, None], p0, 0.5 * m0, 0.0, 0.5 * (p1 - p0)), axis=0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            tb_ = 3.0 * (lowest - p0) / m0
+        rest = first & (m0 < 0) & (lowest < p0) & (lo_first < lowest) & (tb_ < 0.45)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            one = hermite(tau / tb_, p0, m0 * tb_, lowest, 0.0)
+            two = hermite((tau - tb_) / (0.5 - tb_), lowest, 0.0, 0.0, (p1 - p0) * (0.5 - tb_))
+        return np.where(rest, np.where(tau <= tb_, one, two), out)
 
     def swing(k, t):
         a, b = k, k + 1

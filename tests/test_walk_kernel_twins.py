@@ -132,12 +132,16 @@ def test_real_walks_reach_the_kernels_edges(recorded):
 def test_foot_tracks_agree_at_every_phase_with_other_bump_powers(recorded):
     """Dense times over every track (before the first stance, every phase, after the last),
     the walk's bump exponents and others; one stance alone (no swing)."""
-    for args, _ in recorded["foot_track"]:
+    for args, kw in recorded["foot_track"]:
         t = np.linspace(args[3][0] - 0.5, args[4][-1] + 0.5, 3001)
         for powers in (args[12], ((2, 6), (4, 4)), ((0, 1), (1, 0))):
-            got, want, _, _ = _both("foot_track", t, *args[1:12], powers, *args[13:])
-            _same(got, want, rtol=0, atol=1e-15)
-            assert np.any(got[5]) and not np.all(got[5])
+            for extra in (kw, {}):  # (the walk's fitted heel rises and the swing's lowest pitch, and the defaults)
+                got, want, _, _ = _both("foot_track", t, *args[1:12], powers, *args[13:], **extra)
+                _same(got, want, rtol=0, atol=1e-15)
+                assert np.any(got[5]) and not np.all(got[5])
+    # (the walks' swings come to rest at their lowest pitch: the compiled and numpy knots agree there)
+    assert any(np.min(_both("foot_track", np.linspace(a[3][0], a[4][-1], 3001), *a[1:], **kw)[0][1]) <= kw["lowest_pitch"] + 1e-6
+               for a, kw in recorded["foot_track"] if kw.get("lowest_pitch", -np.inf) > -np.inf)
     one = [a[:1] for a in recorded["foot_track"][0][0][1:10]]
     got, want, _, _ = _both("foot_track", np.linspace(-1, 3, 50), *one, np.zeros((0, 2)), *recorded["foot_track"][0][0][11:])
     _same(got, want)

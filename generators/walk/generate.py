@@ -6,7 +6,10 @@ Data flow (see ARCHITECTURE.md)::
                ─► ZMP reference inside the support polygons ─► CoM by preview control (com_plan.py)
                ─► upper body (pelvis turn and tilt, spine, arms, head) from style signals:
                   posed at the keys (every few frames and at every gait event), squad-sampled
-               ─► pelvis path (CoM minus the body's CoM offset; height just under the legs' reach)
+               ─► pelvis path (CoM minus the body's CoM offset; height just under the legs' reach with
+                  the knees bent as planned: heel_rise.KneeTargets), and the trailing heels' rises
+                  fitted to it (heel_rise.fit_rolls: the knee's flexion when the other foot strikes
+                  and at toe off), in turn, twice
                ─► legs by analytic IK on every frame (planted feet hold exactly; a swing ankle
                   kept inside its limit), swing lifts tuned for knee flexion and toe clearance
                ─► dynamics filter: the multi-body ZMP's error is fed back through preview
@@ -34,6 +37,7 @@ from humanoid.skeleton import Skeleton
 
 from .com_plan import preview_control, zmp_reference
 from .dynamics_filter import run_filter
+from .heel_rise import KneeTargets, fit_rolls
 from .swing_paths import clear_swings, turn_bows
 from .tracks import FootTrack, foot_model, foot_yaw, place_outline
 from .upper_body import upper_body_keys, upper_body_signals
@@ -45,6 +49,10 @@ _KERNELS = "generators.walk.kernels"  # the walk's own loops: compiled, or their
 _PELVIS_ACC = 3.0  # m/s²: the pelvis's largest vertical deceleration over a stance leg
 _PELVIS_RISE = 2.5  # m/s²: the gentler erosion that bounds its dips' upward acceleration (to 3·2.5/(3−2.5) = 15 m/s²)
 _PELVIS_BLUR = 0.1  # s: the last smoothing of the pelvis height
+_ROLL_SPARE = 14.0 * _DEG  # over a fitted roll the pelvis is planned for a knee this much less bent than its target
+# (heel_rise.py; at least min_knee_flexion): with less, the other knee's loading response bent 25–35° and the
+# envelope's fastest corners lost their balance
+_REACH_MARGIN = 0.0005  # m: the pelvis stays this far under the legs' reach (near straight, 1 mm is ~3° of knee)
 _G_EARTH = 9.81  # m/s²: the gravity the walk's times and accelerations above are for
 #: Frames per second the walk is made and checked at: film's 24 to high-speed 240 (below 24
 #: a heel strike falls between frames; above 240 nothing is gained).
@@ -92,7 +100,10 @@ class WalkOptions:
     target_toe_clearance: float = 0.018  # where the foot passes under the body (normal 1.1–1.9 cm at the shoe)
     min_knee_flexion: float = 5.0 * _DEG  # knees never lock straight
     heel_strike_pitch: float = 18.0 * _DEG
-    toe_off_pitch: float = 62.0 * _DEG  # push-off: toes 56° (normal 55–65) within the rig's 70°, knee ≈ 39° (≈ 40)
+    toe_off_pitch: float = 62.0 * _DEG  # push-off: the most the foot pitches heel-up at toe off (the rig's toes bend 70°)
+    min_toe_off_pitch: float = 40.0 * _DEG  # ... and the least (normal toe dorsiflexion at toe off 40–60°)
+    knee_opposite_strike: float = 12.0 * _DEG  # the trailing knee when the other foot strikes (normal ≈ 12°) ...
+    knee_toe_off: float = 36.0 * _DEG  # ... and at toe off (normal 35–45°): the heel rises to fit (heel_rise.py)
     pelvis_rotation: float = 4.0 * _DEG
     pelvis_obliquity: float = 4.0 * _DEG
     # the upper body (generators/walk/upper_body.py says what each does, and on what sources)
@@ -293,6 +304,32 @@ def generate_walk(plan, skeleton: Skeleton, options: WalkOptions | None = None) 
     opts = replace(opts, min_toe_clearance=opts.min_toe_clearance * size, target_toe_clearance=opts.target_toe_clearance * size)
     body = _Body(skeleton)
     rows = _rows(plan)
+    g, fps = float(plan.params.gravity), float(opts.fps)
+    settle = opts.settle * _time_scale(g)
+    start, last_on = float(rows.t_on[0]), float(max(rows.t_on[-1], rows.t_on[-2]))
+    end = max(float(getattr(plan, "end_time", last_on + settle)), last_on + settle)
+    _check_walk_rate(fps, g)
+    check_clip("the walk", end - start, fps, skeleton.num_joints)
+    # The trailing heels rise as the planned body needs (heel_rise.py). Where the dynamics filter
+    # then cannot bring the multi-body ZMP within its tolerance (at corners of the envelope: the
+    # fastest gaits of the tallest and shortest walkers, 24 fps under a weak gravity) the walk is
+    # made again with the scripted rise, and the better balanced of the two is kept.
+    result = _walk(plan, skeleton, opts, body, rows, fit=True)
+    if _departure(result) > opts.dynamics_tolerance:
+        scripted = _walk(plan, skeleton, opts, body, rows, fit=False)
+        if _departure(scripted) < _departure(result):
+            result = scripted
+    return result
+
+
+def _departure(result) -> float:
+    """The dynamics filter's best pass: how far its multi-body ZMP stayed from the model's (m)."""
+    return min(v for k, v in result.info.items() if k.startswith("zmp_error_pass_"))
+
+
+def _walk(plan, skeleton: Skeleton, opts: WalkOptions, body: "_Body", rows: "_Rows", *, fit: bool) -> Result:
+    """:func:`generate_walk` for a checked plan and the scaled options: with ``fit`` the trailing
+    heels' rises fitted to the body (heel_rise.py), else scripted."""
     g = float(plan.params.gravity)
     ts = _time_scale(g)
     preview, settle = opts.preview * ts, opts.settle * ts
@@ -301,8 +338,6 @@ def generate_walk(plan, skeleton: Skeleton, options: WalkOptions | None = None) 
     last_on = float(max(rows.t_on[-1], rows.t_on[-2]))
     end = float(getattr(plan, "end_time", last_on + settle))
     end = max(end, last_on + settle)
-    _check_walk_rate(fps, g)
-    check_clip("the walk", end - start, fps, skeleton.num_joints)
     t = frame_times(start, end, fps)
     T = t.size
 
@@ -338,6 +373,8 @@ def generate_walk(plan, skeleton: Skeleton, options: WalkOptions | None = None) 
 
     poses = {s: tracks[s].evaluate(t) for s in tracks}
     signals = _signals(rows, tracks, poses, t, plan, com_xz, fps, g, opts)
+    knees = KneeTargets(tracks, opts, fit=fit)
+    signals["_knees"] = {s: knees.at(s, t, spare=_ROLL_SPARE) for s in tracks}
 
     com_offset = np.broadcast_to((body.rest_com - body.rest_world_pos[0])[[0, 2]], (T, 2))
     root_xz = com_xz - com_offset
@@ -350,12 +387,23 @@ def generate_walk(plan, skeleton: Skeleton, options: WalkOptions | None = None) 
     upper = interp.squad(kt, upper_keys, t, clamp=True)  # (the many joints at rest are held, not interpolated)
     legs = _LegModel(body, upper, t, g, support_height, terrain)
 
-    def build(root_xz, tracks, poses, tune=False):
+    _, _, hip_off = _hip_offsets(body, signals)
+
+    def height(root_xz, tracks, poses, roll=False):
+        """The pelvis's path for the feet, and with ``roll`` the feet with their heels risen as it
+        needs (heel_rise.py)."""
         root_y = _root_height(body, poses, signals, root_xz, fps)
-        if tune:
-            tracks, poses = _tune_lift(body, tracks, poses, t, signals, root_xz, root_y, opts, terrain)
-            root_y = _root_height(body, poses, signals, root_xz, fps)
         root = np.column_stack((root_xz[:, 0], root_y, root_xz[:, 1]))
+        if not roll:
+            return root, tracks, poses
+        tracks = fit_rolls(tracks, t, {s: root + hip_off[s] for s in tracks}, knees, lowest=opts.min_toe_off_pitch)
+        return root, tracks, {s: tracks[s].evaluate(t) for s in tracks}
+
+    def build(root_xz, tracks, poses, tune=False):
+        root, tracks, poses = height(root_xz, tracks, poses)
+        if tune:
+            tracks, poses = _tune_lift(body, tracks, poses, t, signals, root_xz, root[:, 1], opts, terrain)
+            root, tracks, poses = height(root_xz, tracks, poses)
         leg_rots, com, zmp = legs.run(root, poses)
         return (root, leg_rots), (com, zmp), tracks, poses
 
@@ -366,6 +414,9 @@ def generate_walk(plan, skeleton: Skeleton, options: WalkOptions | None = None) 
     #    the solved legs place the swinging foot (generators.walk.swing_paths).
     planned, (com, zmp), tracks, poses = build(root_xz, tracks, poses)
     root_xz = root_xz + (com_xz - com[:, [0, 2]])
+    for _ in range(2):  # the heels rise as the planned body needs (heel_rise.py; the pelvis follows them)
+        _, tracks, poses = height(root_xz, tracks, poses, roll=True)
+    planned, _, tracks, poses = build(root_xz, tracks, poses)
     cleared = clear_swings(tracks, poses, t, lambda side, frames: _solved_outline(body, legs, planned, side, frames))
     poses = {s: poses[s] if cleared[s] is tracks[s] else cleared[s].evaluate(t) for s in cleared}
     tracks = cleared
@@ -391,6 +442,7 @@ def generate_walk(plan, skeleton: Skeleton, options: WalkOptions | None = None) 
     local = legs.finish(leg_rots)
     clip = Clip(skeleton, t, root, local, fps)
     diagnostics["keys"] = int(kt.size)
+    diagnostics["heel_rise"] = "fitted" if fit else "scripted"
     diagnostics["z_c_m"] = z_c
     names = tuple(contacts)
     return Result(
@@ -689,14 +741,15 @@ def _hip_offsets(body: _Body, signals):
 
 def _root_height(body: _Body, poses, signals, root_xz, fps):
     _, _, hip_off = _hip_offsets(body, signals)
-    # every foot target must be reachable, the swing leg's too: a trailing swing leg that
-    # straightens would whip the knee (near straight, 1 mm of reach is ~5° of knee)
+    # every foot target must be reachable with the knee bent as planned (heel_rise.KneeTargets):
+    # the swing leg's too, a trailing swing leg that straightens would whip the knee (near
+    # straight, 1 mm of reach is ~3° of knee)
     sides = tuple(poses)
-    d_max = [np.sqrt(m.thigh * m.thigh + m.shank * m.shank + 2 * m.thigh * m.shank * np.cos(signals["opts"].min_knee_flexion))
-             for m in (body.feet[s] for s in sides)]
     kernels = compiled.pick(_KERNELS, root_xz.shape[0])
+    d_max = np.stack([np.sqrt(m.thigh * m.thigh + m.shank * m.shank + 2 * m.thigh * m.shank * np.cos(signals["_knees"][s]))
+                      for s, m in ((s, body.feet[s]) for s in sides)])
     env = kernels.reach_envelope(root_xz, np.stack([hip_off[s] for s in sides]), np.stack([poses[s].ankle_pos for s in sides]),
-                                 d_max, 0.002)
+                                 d_max, _REACH_MARGIN)
     # a smooth curve under the envelope: the highest one made of downward parabolas of the
     # pelvis's largest vertical deceleration (a morphological opening: it rides the envelope
     # wherever that bends less, as over each stance leg, and rounds off its narrow peaks),

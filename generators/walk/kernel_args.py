@@ -13,7 +13,7 @@ import numpy as np
 KERNELS = ("clamp_feet", "foot_track", "gaussian_weights", "interp_columns", "leg_chain", "parabolic_opening", "pelvis_curve",
            "pelvis_frames", "preview_servo", "reach_envelope", "swing_measures", "upper_body_pose")
 
-__all__ = ["KERNELS", "f64", "as_i64", "leg_chain_args", "swing_args", "interp_args", "reach_args", "track_args", "curve_args"]
+__all__ = ["KERNELS", "f64", "as_i64", "leg_chain_args", "swing_args", "interp_args", "reach_args", "track_args", "roll_shape_args", "DEFAULT_ROLL", "curve_args"]
 
 
 def f64(a) -> np.ndarray:
@@ -70,11 +70,12 @@ def interp_args(xp, fp):
 
 def reach_args(root_xz, hip_offsets, ankles, d_max):
     """:func:`~generators.walk.kernels.reach_envelope`'s arrays, checked: ``root_xz (T, 2)``,
-    ``hip_offsets`` and ``ankles`` ``(S, T, 3)``, ``d_max (S,)``."""
+    ``hip_offsets`` and ``ankles`` ``(S, T, 3)``, ``d_max (S,)`` per leg or ``(S, T)`` per leg and
+    frame (returned as ``(S, T)``)."""
     root_xz, hip, ank, dm = f64(root_xz), f64(hip_offsets), f64(ankles), f64(d_max)
-    if hip.shape != ank.shape or hip.ndim != 3 or hip.shape[1:] != (root_xz.shape[0], 3) or dm.shape != hip.shape[:1]:
-        raise ValueError("reach_envelope: root_xz (T, 2), hip_offsets and ankles (S, T, 3), d_max (S,)")
-    return root_xz, hip, ank, dm
+    if hip.shape != ank.shape or hip.ndim != 3 or hip.shape[1:] != (root_xz.shape[0], 3) or dm.shape not in (hip.shape[:1], hip.shape[:2]):
+        raise ValueError("reach_envelope: root_xz (T, 2), hip_offsets and ankles (S, T, 3), d_max (S,) or (S, T)")
+    return root_xz, hip, ank, np.ascontiguousarray(np.broadcast_to(dm.reshape(hip.shape[0], -1), hip.shape[:2]))
 
 
 def track_args(on, powers) -> np.ndarray:
@@ -86,6 +87,22 @@ def track_args(on, powers) -> np.ndarray:
     if p.shape != (2, 2) or not np.all(p == np.round(p)) or np.any(p < 0):
         raise ValueError(f"foot_track: powers must be two pairs of non-negative integers (a, b) of τ^a (1 − τ)^b, got {powers!r}")
     return np.ascontiguousarray(p, dtype=np.int64)
+
+
+#: the scripted heel rise's ``(c, e)``: ``1.5τ² − 0.5τ³``
+DEFAULT_ROLL = (1.5, -0.5)
+
+
+def roll_shape_args(on, shape) -> np.ndarray:
+    """:func:`~generators.walk.kernels.foot_track`'s heel-rise shapes ``(S, 2)`` as float64
+    (:data:`DEFAULT_ROLL` for every stance when None), checked finite."""
+    n = int(np.size(on))
+    if shape is None:
+        return np.tile(np.array(DEFAULT_ROLL), (n, 1))
+    c = np.ascontiguousarray(shape, dtype=np.float64)
+    if c.shape != (n, 2) or not np.all(np.isfinite(c)):
+        raise ValueError(f"foot_track: roll_shape must be ({n}, 2) finite values, got {shape!r}")
+    return c
 
 
 def curve_args(half: int, size: int = 1) -> tuple[int, int]:

@@ -18,7 +18,7 @@ from humanoid.kernels import CHUNK, as_f64, chunk, inline, jit, par, touched
 from humanoid.kernels.fk import chain_frame
 from humanoid.kernels.quat import qmul, rotate
 
-from .kernel_args import KERNELS, as_i64, curve_args, interp_args, leg_chain_args, reach_args, swing_args, track_args
+from .kernel_args import KERNELS, as_i64, curve_args, interp_args, leg_chain_args, reach_args, roll_shape_args, swing_args, track_args
 from .kernels_numpy import gaussian_weights  # (plain numpy already: one definition serves both tiers)
 
 __all__ = list(KERNELS)
@@ -360,26 +360,59 @@ def _heel_strike_at(on, flat, roll_in, pitch0, k, t):
 
 
 @jit
-def _heel_off_at(ho, off, roll_out, soft, pitch0, k, t):
+def _heel_off_at(ho, off, roll_out, soft, shape, pitch0, k, t):
     d = max(off[k] - ho[k], 1e-9)
     tau = _clip01((t - ho[k]) / d)
     theta = pitch0 * roll_out[k]
+    c, e = shape[k, 0], shape[k, 1]
+    q = 1.0 - c - e
     # the heel rises from rest and the foot leaves the ground still rolling (at 3/4 of a
     # uniform acceleration's rate), so the swing starts up and forward; before a step up
     # ("soft") the roll comes to rest at toe off and the foot lifts straight up
     if soft[k]:
         return -theta * tau * tau * (3 - 2 * tau), -6 * theta * tau * (1 - tau) / d
-    return -theta * (1.5 * tau**2 - 0.5 * tau**3), -theta * (3.0 * tau - 1.5 * tau**2) / d
+    # (c τ² + e τ³ + (1 − c − e) τ⁴: (1.5, −0.5) the default roll, from rest and still rolling at toe
+    # off; any shape gives the toe-off pitch θ, and its rate θ (4 − 2c − e) / d there)
+    return (-theta * (c * tau**2 + e * tau**3 + q * tau**4),
+            -theta * (2.0 * c * tau + 3.0 * e * tau**2 + 4.0 * q * tau**3) / d)
 
 
 @jit
-def _pitch_profile(tau, p0, m0, p1, m1):
+def _pitch_profile(tau, p0, m0, p1, m1, lo):
     mid = p1 - p0
     if tau <= 0.5:
+        tb = _overshoot_knot(p0, m0, mid, lo)
+        if tb > 0.0:  # (the heel-up roll slowed to rest at lo, then on towards level)
+            if tau <= tb:
+                u = tau / tb
+                return (2 * u**3 - 3 * u**2 + 1) * p0 + (u**3 - 2 * u**2 + u) * tb * m0 + (-2 * u**3 + 3 * u**2) * lo
+            u = (tau - tb) / (0.5 - tb)
+            return (2 * u**3 - 3 * u**2 + 1) * lo + (u**3 - u**2) * (0.5 - tb) * mid
         a, b, ma, mb, u = p0, 0.0, m0, mid, tau / 0.5
     else:
         a, b, ma, mb, u = 0.0, p1, mid, m1, (tau - 0.5) / 0.5
     return (2 * u**3 - 3 * u**2 + 1) * a + (u**3 - 2 * u**2 + u) * 0.5 * ma + (-2 * u**3 + 3 * u**2) * b + (u**3 - u**2) * 0.5 * mb
+
+
+@jit
+def _overshoot_knot(p0, m0, mid, lo):
+    """Where the swing's first half comes to rest at ``lo`` instead of overshooting below it (the
+    cubic from ``p0`` with slope ``m0`` to level with slope ``mid`` at τ = 0.5 dips under ``lo``): the
+    knot ``3 (lo − p0) / m0`` of a monotone piece to ``lo`` (0 when it does not dip, or cannot)."""
+    if not (m0 < 0.0 and lo < p0):
+        return 0.0
+    A, B = 0.5 * m0, 0.5 * mid
+    qa, qb, qc = 6 * p0 + 3 * A + 3 * B, -6 * p0 - 4 * A - 2 * B, A  # f'(u) = qa u² + qb u + qc
+    low = min(p0, 0.0)
+    disc = qb * qb - 4 * qa * qc
+    if disc >= 0.0 and qa != 0.0:
+        for r in ((-qb - np.sqrt(disc)) / (2 * qa), (-qb + np.sqrt(disc)) / (2 * qa)):
+            if 0.0 < r < 1.0:
+                low = min(low, (2 * r**3 - 3 * r**2 + 1) * p0 + (r**3 - 2 * r**2 + r) * A + (r**3 - r**2) * B)
+    if low >= lo:
+        return 0.0
+    tb = 3.0 * (lo - p0) / m0
+    return tb if tb < 0.45 else 0.0
 
 
 @jit
@@ -395,8 +428,8 @@ def _toe_floor(x):
 
 
 @jit
-def _foot_track(t, anchor, heading, on, off, flat, ho, soft, roll_in, roll_out, lift, bumps, powers, ankle_off, heel_off, mtp_off,
-                hs_pitch, to_pitch, step_up, pos, pitch_out, head_out, toe_out, phase, swing):
+def _foot_track(t, anchor, heading, on, off, flat, ho, soft, roll_in, roll_out, shape, lift, bumps, powers, ankle_off, heel_off, mtp_off,
+                hs_pitch, to_pitch, step_up, lowest, pos, pitch_out, head_out, toe_out, phase, swing):
     S = on.size
     for f in range(t.size):
         tf = t[f]
@@ -407,7 +440,7 @@ def _foot_track(t, anchor, heading, on, off, flat, ho, soft, roll_in, roll_out, 
             if tf < flat[k]:
                 p, _ = _heel_strike_at(on, flat, roll_in, hs_pitch, k, tf)
             elif tf > ho[k]:
-                p, _ = _heel_off_at(ho, off, roll_out, soft, to_pitch, k, tf)
+                p, _ = _heel_off_at(ho, off, roll_out, soft, shape, to_pitch, k, tf)
             else:
                 p = 0.0
             piv = mtp_off if tf > ho[k] else heel_off
@@ -422,7 +455,7 @@ def _foot_track(t, anchor, heading, on, off, flat, ho, soft, roll_in, roll_out, 
         T_sw = t_on - t_off
         tau = (tf - t_off) / T_sw
         phase[f] = tau
-        p0, r0 = _heel_off_at(ho, off, roll_out, soft, to_pitch, a, t_off)
+        p0, r0 = _heel_off_at(ho, off, roll_out, soft, shape, to_pitch, a, t_off)
         p1, r1 = _heel_strike_at(on, flat, roll_in, hs_pitch, b, t_on)
         P0x, P0y, P0z, V0x, V0y, V0z = _pivot(anchor[a, 0], anchor[a, 1], anchor[a, 2], heading[a], mtp_off[0], mtp_off[1], mtp_off[2], ankle_off, p0, r0)
         P1x, P1y, P1z, V1x, V1y, V1z = _pivot(anchor[b, 0], anchor[b, 1], anchor[b, 2], heading[b], heel_off[0], heel_off[1], heel_off[2], ankle_off, p1, r1)
@@ -454,7 +487,7 @@ def _foot_track(t, anchor, heading, on, off, flat, ho, soft, roll_in, roll_out, 
         # step up the foot keeps its toe-off pitch until it has risen: the toes miss the riser)
         tp = _clip01((tau - 0.2) / 0.8) if soft[a] else tau
         scale = (0.8 if soft[a] else 1.0) * T_sw
-        pt = _pitch_profile(tp, p0, r0 * scale, p1, r1 * scale)
+        pt = _pitch_profile(tp, p0, r0 * scale, p1, r1 * scale, lowest)
         dh = (heading[b] - heading[a] + np.pi) % (2 * np.pi) - np.pi
         head_out[f] = heading[a] + dh * (tau * tau * (3 - 2 * tau))
         # the toes, bent at toe off, straighten in the first 30 % of the swing, but never point down
@@ -468,7 +501,8 @@ def _foot_track(t, anchor, heading, on, off, flat, ho, soft, roll_in, roll_out, 
 
 
 def foot_track(t, anchor, heading, on, off, flat, heel_off_t, soft, roll_in, roll_out, lift, bumps, powers, ankle_off,
-               heel_off, mtp_off, heel_strike_pitch: float, toe_off_pitch: float, step_up: float):
+               heel_off, mtp_off, heel_strike_pitch: float, toe_off_pitch: float, step_up: float, roll_shape=None,
+               lowest_pitch: float = -np.inf):
     """A foot track (:class:`generators.walk.tracks.FootTrack`; the tests hold its numpy
     definition) at times ``t (T,)``, from its ``S`` stances as arrays (``anchor (S, 3)``,
     ``heading``, ``on``, ``off``, ``flat``, ``heel_off_t``, ``soft``, ``roll_in``,
@@ -476,6 +510,10 @@ def foot_track(t, anchor, heading, on, off, flat, heel_off_t, soft, roll_in, rol
     ``lift[k, i] · bumps[i] · τ^a (1 − τ)^b`` with ``(a, b) = powers[i]`` (``powers (2, 2)``
     non-negative integers, ``bumps (2,)`` the normalisers), and the foot model's offsets
     (``ankle_off``, ``heel_off``, ``mtp_off``, ``(3,)`` each).
+
+    ``roll_shape (S, 2)``: each heel rise's ``(c, e)`` of ``θ (c τ² + e τ³ + (1 − c − e) τ⁴)`` from
+    heel off to toe off (default ``(1.5, −0.5)`` for every stance). ``lowest_pitch``: the most
+    heel-up a swinging foot pitches (a first half that would overshoot it comes to rest there).
 
     Returns the ankle position ``(T, 3)``, toe-up pitch, heading, the toe segment's own
     pitch, swing phase (NaN in stance) and whether in swing, ``(T,)`` each."""
@@ -485,8 +523,9 @@ def foot_track(t, anchor, heading, on, off, flat, heel_off_t, soft, roll_in, rol
     swing = np.empty(T, dtype=np.bool_)
     powers = track_args(on, powers)
     _foot_track(t, as_f64(anchor), as_f64(heading), as_f64(on), as_f64(off), as_f64(flat), as_f64(heel_off_t), np.ascontiguousarray(soft, dtype=np.bool_),
-                as_f64(roll_in), as_f64(roll_out), as_f64(np.reshape(lift, (-1, 2))), as_f64(bumps), powers, as_f64(ankle_off),
-                as_f64(heel_off), as_f64(mtp_off), float(heel_strike_pitch), float(toe_off_pitch), float(step_up), pos, pitch, head,
+                as_f64(roll_in), as_f64(roll_out), roll_shape_args(on, roll_shape), as_f64(np.reshape(lift, (-1, 2))), as_f64(bumps), powers, as_f64(ankle_off),
+                as_f64(heel_off), as_f64(mtp_off), float(heel_strike_pitch), float(toe_off_pitch), float(step_up),
+                float(lowest_pitch), pos, pitch, head,
                 toe, phase, swing)
     return pos, pitch, head, toe, phase, swing
 
@@ -639,7 +678,7 @@ def _reach_envelope(root_xz, hip_off, ankle, d_max, margin, out):
         for s in range(hip_off.shape[0]):
             dx = root_xz[f, 0] + hip_off[s, f, 0] - ankle[s, f, 0]
             dz = root_xz[f, 1] + hip_off[s, f, 2] - ankle[s, f, 2]
-            y = ankle[s, f, 1] - hip_off[s, f, 1] + np.sqrt(max(d_max[s] * d_max[s] - (dx * dx + dz * dz), 0.0))
+            y = ankle[s, f, 1] - hip_off[s, f, 1] + np.sqrt(max(d_max[s, f] * d_max[s, f] - (dx * dx + dz * dz), 0.0))
             env = min(env, y)
         out[f] = env - margin
 
@@ -647,7 +686,8 @@ def _reach_envelope(root_xz, hip_off, ankle, d_max, margin, out):
 def reach_envelope(root_xz, hip_offsets, ankles, d_max, margin: float) -> np.ndarray:
     """The highest root height ``(T,)`` (less ``margin``) at which every hip reaches its ankle
     within ``d_max``: the root at ``root_xz (T, 2)`` on the ground plane, hips ``hip_offsets
-    (S, T, 3)`` from the root, ankles ``(S, T, 3)``, ``d_max (S,)`` per leg."""
+    (S, T, 3)`` from the root, ankles ``(S, T, 3)``, ``d_max (S,)`` per leg or ``(S, T)`` per leg
+    and frame."""
     root_xz, hip, ank, dm = reach_args(root_xz, hip_offsets, ankles, d_max)
     out = np.empty(root_xz.shape[0])
     _reach_envelope(root_xz, hip, ank, dm, float(margin), out)

@@ -25,7 +25,7 @@ from humanoid.ik import reach_height
 from humanoid.kernels_numpy.fk import fk_subtree, points
 from humanoid.kernels_numpy.quat import qmul, rotate
 
-from .kernel_args import KERNELS, as_i64, curve_args, f64, interp_args, leg_chain_args, reach_args, swing_args, track_args
+from .kernel_args import KERNELS, as_i64, curve_args, f64, interp_args, leg_chain_args, reach_args, roll_shape_args, swing_args, track_args
 
 __all__ = list(KERNELS)
 
@@ -356,25 +356,56 @@ def _heel_strike_at(on, flat, roll_in, pitch0: float, k, t):
     return theta * (1 - tau) ** 2, -2 * theta * (1 - tau) / d
 
 
-def _heel_off_at(ho, off, roll_out, soft, pitch0: float, k, t):
+def _heel_off_at(ho, off, roll_out, soft, shape, pitch0: float, k, t):
     d = np.maximum(off[k] - ho[k], 1e-9)
     tau = _clip01((t - ho[k]) / d)
     theta = pitch0 * roll_out[k]
+    c, e = shape[k, 0], shape[k, 1]
+    q = 1.0 - c - e
     # (the kernel's two rolls: at rest at toe off before a step up, still rolling otherwise)
     s = soft[k]
-    pitch = np.where(s, -theta * tau * tau * (3 - 2 * tau), -theta * (1.5 * tau**2 - 0.5 * _ipow(tau, 3)))
-    rate = np.where(s, -6 * theta * tau * (1 - tau) / d, -theta * (3.0 * tau - 1.5 * tau**2) / d)
+    pitch = np.where(s, -theta * tau * tau * (3 - 2 * tau), -theta * (c * tau**2 + e * _ipow(tau, 3) + q * _ipow(tau, 4)))
+    rate = np.where(s, -6 * theta * tau * (1 - tau) / d, -theta * (2.0 * c * tau + 3.0 * e * tau**2 + 4.0 * q * _ipow(tau, 3)) / d)
     return pitch, rate
 
 
-def _pitch_profile(tau, p0, m0, p1, m1):
+def _overshoot_knot(p0, m0, mid, lo):
+    """Where each swing's first half comes to rest at ``lo`` instead of overshooting below it (the
+    compiled kernel's ``_overshoot_knot``): ``3 (lo − p0) / m0``, or 0."""
+    p0, m0, mid = np.broadcast_arrays(*(np.asarray(x, dtype=np.float64) for x in (p0, m0, mid)))
+    A, B = 0.5 * m0, 0.5 * mid
+    qa, qb, qc = 6 * p0 + 3 * A + 3 * B, -6 * p0 - 4 * A - 2 * B, A
+    low = np.minimum(p0, 0.0)
+    disc = qb * qb - 4 * qa * qc
+    real = (disc >= 0.0) & (qa != 0.0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        sq = np.sqrt(np.where(real, disc, 0.0))
+        for r in ((-qb - sq) / (2 * qa), (-qb + sq) / (2 * qa)):
+            inside = real & (r > 0.0) & (r < 1.0)
+            f = (2 * r**3 - 3 * r**2 + 1) * p0 + (r**3 - 2 * r**2 + r) * A + (r**3 - r**2) * B
+            low = np.where(inside, np.minimum(low, f), low)
+        tb = 3.0 * (lo - p0) / m0
+    dips = (m0 < 0.0) & (lo < p0) & (low < lo) & (tb < 0.45)
+    return np.where(dips, tb, 0.0)
+
+
+def _pitch_profile(tau, p0, m0, p1, m1, lo=-np.inf):
     mid = p1 - p0
     first = tau <= 0.5
     a, b = np.where(first, p0, 0.0), np.where(first, 0.0, p1)
     ma, mb = np.where(first, m0, mid), np.where(first, mid, m1)
     u = np.where(first, tau / 0.5, (tau - 0.5) / 0.5)
     u2, u3 = u**2, _ipow(u, 3)
-    return (2 * u3 - 3 * u2 + 1) * a + (u3 - 2 * u2 + u) * 0.5 * ma + (-2 * u3 + 3 * u2) * b + (u3 - u2) * 0.5 * mb
+    out = (2 * u3 - 3 * u2 + 1) * a + (u3 - 2 * u2 + u) * 0.5 * ma + (-2 * u3 + 3 * u2) * b + (u3 - u2) * 0.5 * mb
+    tb = _overshoot_knot(p0, m0, mid, lo) * first
+    rest = tb > 0.0  # (the heel-up roll slowed to rest at lo, then on towards level)
+    if rest.any():
+        with np.errstate(invalid="ignore", divide="ignore"):
+            u = np.where(tau <= tb, tau / tb, (tau - tb) / (0.5 - tb))
+        one = (2 * u**3 - 3 * u**2 + 1) * p0 + (u**3 - 2 * u**2 + u) * tb * m0 + (-2 * u**3 + 3 * u**2) * lo
+        two = (2 * u**3 - 3 * u**2 + 1) * lo + (u**3 - u**2) * (0.5 - tb) * mid
+        out = np.where(rest, np.where(tau <= tb, one, two), out)
+    return out
 
 
 def _toe_floor(x):
@@ -386,7 +417,8 @@ def _toe_floor(x):
 
 
 def foot_track(t, anchor, heading, on, off, flat, heel_off_t, soft, roll_in, roll_out, lift, bumps, powers, ankle_off,
-               heel_off, mtp_off, heel_strike_pitch: float, toe_off_pitch: float, step_up: float):
+               heel_off, mtp_off, heel_strike_pitch: float, toe_off_pitch: float, step_up: float, roll_shape=None,
+               lowest_pitch: float = -np.inf):
     """A foot track at times ``t`` (see :func:`generators.walk.kernels.foot_track`).
 
     Parameters
@@ -402,6 +434,10 @@ def foot_track(t, anchor, heading, on, off, flat, heel_off_t, soft, roll_in, rol
     ankle_off, heel_off, mtp_off : ndarray, shape (3,)
         The foot model's offsets from its anchor.
     heel_strike_pitch, toe_off_pitch, step_up : float
+    roll_shape : ndarray, shape (S, 2), optional
+        Each heel rise's ``(c, e)`` of ``θ (c τ² + e τ³ + (1 − c − e) τ⁴)`` (default ``(1.5, −0.5)``).
+    lowest_pitch : float, optional
+        The most heel-up a swinging foot pitches (a first half that would overshoot it comes to rest there).
 
     Returns
     -------
@@ -414,6 +450,7 @@ def foot_track(t, anchor, heading, on, off, flat, heel_off_t, soft, roll_in, rol
     powers = track_args(on, powers)
     t, anchor, heading, on, off, flat, ho = (f64(v) for v in (t, anchor, heading, on, off, flat, heel_off_t))
     soft, roll_in, roll_out = np.ascontiguousarray(soft, dtype=np.bool_), f64(roll_in), f64(roll_out)
+    shape = roll_shape_args(on, roll_shape)
     lift, bumps = f64(np.reshape(lift, (-1, 2))), f64(bumps)
     ankle_off, heel_off, mtp_off = f64(ankle_off), f64(heel_off), f64(mtp_off)
     hs_pitch, to_pitch, step_up = float(heel_strike_pitch), float(toe_off_pitch), float(step_up)
@@ -429,7 +466,7 @@ def foot_track(t, anchor, heading, on, off, flat, heel_off_t, soft, roll_in, rol
     p = np.zeros(ts.size)
     p[hs] = _heel_strike_at(on, flat, roll_in, hs_pitch, ks[hs], ts[hs])[0]
     off_roll = ~hs & late
-    p[off_roll] = _heel_off_at(ho, off, roll_out, soft, to_pitch, ks[off_roll], ts[off_roll])[0]
+    p[off_roll] = _heel_off_at(ho, off, roll_out, soft, shape, to_pitch, ks[off_roll], ts[off_roll])[0]
     pos[st] = _pivot(anchor[ks], heading[ks], np.where(late[:, None], mtp_off, heel_off), ankle_off, p, np.zeros_like(p))[0]
     pitch[st], head[st] = p, heading[ks]
     toe[st] = np.where(late, 0.0, p)  # the toes turn with the foot at heel strike, stay flat at heel off
@@ -441,7 +478,7 @@ def foot_track(t, anchor, heading, on, off, flat, heel_off_t, soft, roll_in, rol
     T_sw = t_on - t_off
     tau = (tf - t_off) / T_sw
     phase[swing] = tau
-    p0, r0 = _heel_off_at(ho, off, roll_out, soft, to_pitch, ka, t_off)
+    p0, r0 = _heel_off_at(ho, off, roll_out, soft, shape, to_pitch, ka, t_off)
     p1, r1 = _heel_strike_at(on, flat, roll_in, hs_pitch, kb, t_on)
     P0, V0 = _pivot(anchor[ka], heading[ka], mtp_off, ankle_off, p0, r0)
     P1, V1 = _pivot(anchor[kb], heading[kb], heel_off, ankle_off, p1, r1)
@@ -467,7 +504,7 @@ def foot_track(t, anchor, heading, on, off, flat, heel_off_t, soft, roll_in, rol
     sa = soft[ka]
     tp = np.where(sa, _clip01((tau - 0.2) / 0.8), tau)
     scale = np.where(sa, 0.8, 1.0) * T_sw
-    pt = _pitch_profile(tp, p0, r0 * scale, p1, r1 * scale)
+    pt = _pitch_profile(tp, p0, r0 * scale, p1, r1 * scale, float(lowest_pitch))
     dh = (heading[kb] - heading[ka] + np.pi) % (2 * np.pi) - np.pi
     head[swing] = heading[ka] + dh * (tau * tau * (3 - 2 * tau))
     # the toes straighten in the first 30 % of the swing, never pointing down while heel-up
@@ -513,7 +550,7 @@ def reach_envelope(root_xz, hip_offsets, ankles, d_max, margin: float) -> np.nda
     root_xz : ndarray, shape (T, 2)
         The root on the ground plane.
     hip_offsets, ankles : ndarray, shape (S, T, 3)
-    d_max : ndarray, shape (S,)
+    d_max : ndarray, shape (S,) or (S, T)
     margin : float
 
     Returns
@@ -523,7 +560,7 @@ def reach_envelope(root_xz, hip_offsets, ankles, d_max, margin: float) -> np.nda
     root_xz, hip, ank, dm = reach_args(root_xz, hip_offsets, ankles, d_max)
     env = np.full(root_xz.shape[0], np.inf)
     for s in range(hip.shape[0]):  # (the legs, in order: a running minimum)
-        env = np.minimum(env, reach_height(root_xz, hip[s], ank[s], dm[s]))
+        env = np.minimum(env, reach_height(root_xz, hip[s], ank[s], dm[s]))  # (dm[s] (T,): per frame)
     return env - float(margin)
 
 

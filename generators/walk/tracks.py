@@ -8,7 +8,9 @@ two stances the foot swings. Within a stance the foot rolls heel to toe:
 * foot flat → heel off: the foot lies flat on its footprint;
 * heel off → toe off: the rear foot rotates heel-up about the
   metatarsophalangeal (ball) joint while the toe segment stays flat on the
-  ground, so the toe joint bends (dorsiflexion) by the same angle.
+  ground, so the toe joint bends (dorsiflexion) by the same angle; by
+  ``θ (c τ² + e τ³ + (1 − c − e) τ⁴)``, scripted ``(c, e) = (1.5, −0.5)``, or
+  fitted to the body (``Stance.roll_shape``, :mod:`generators.walk.heel_rise`).
 
 Phase times follow normal gait (REFERENCE §4): foot flat at 8 % of the cycle
 and heel off at 40 %, toe off at 60 %, i.e. at 13 % and 67 % of the stance.
@@ -20,7 +22,9 @@ on a quintic Hermite path whose end velocities match the rolling stance motion
 (so the ankle path is C¹ across phase changes), shaped by two bumps: an early
 one (peak at 30 % of the swing: the heel rises behind the body as the knee
 flexes) and a mid-swing one (peak at 5/9: how low the foot passes under the
-body). The foot's pitch passes through level at mid-swing. The two heights,
+body). The foot's pitch passes through level at mid-swing; leaving the
+roll still turning heel-up, it comes to rest ``_TOE_ROOM`` inside the toes'
+range rather than overshoot it (the toes, still flat, bend with it). The two heights,
 ``lift[k] = (early, mid)`` (metres, either sign), are chosen per swing by the
 walking generator for the peak knee flexion and the toe clearance.
 
@@ -41,6 +45,9 @@ from humanoid.skeleton import Skeleton
 __all__ = ["FootModel", "Stance", "FootTrack", "foot_model", "FootPose", "lift_bumps", "side_bump", "place_outline", "foot_yaw"]
 
 FOOT_FLAT_AT = 0.08 / 0.60  # of the stance
+#: after toe off the foot rolls on heel-up a little while its toes, still flat, leave the ground:
+#: it comes to rest this far inside the toes' range (their joint bends with it)
+_TOE_ROOM = math.radians(2.0)
 _STEP_UP = 0.02  # metres: a height change above this is a stair, not uneven ground
 HEEL_OFF_AT = 0.40 / 0.60
 # Lift bumps τᵃ(1−τ)ᵇ, normalised to peak at 1, with zero height, slope and curvature at both ends:
@@ -138,6 +145,7 @@ class FootModel:
     outline_names: tuple = ()
     outline_sites: np.ndarray | None = None
     outline_on_toe: np.ndarray | None = None
+    toe_dorsiflexion: float = np.radians(70.0)  # the rig's toe (MTP) joint: how far it bends up
 
     @property
     def leg_length(self) -> float:
@@ -182,6 +190,7 @@ def foot_model(skeleton: Skeleton, side: str) -> FootModel:
         outline_names=tuple(soles[k].name for k in members),
         outline_sites=(sole_world - anchor)[members],
         outline_on_toe=np.array([soles[k].joint in toe_joints for k in members]),
+        toe_dorsiflexion=float(-skeleton.limits[mtp, 0, 0]),
     )
 
 
@@ -198,6 +207,10 @@ class Stance:
     soft_off: bool = False  # the next footprint is a step up: leave it without rolling forward
     roll_in: float = 1.0  # heel-strike pitch scale: the stride that brought the foot here / a full stride
     roll_out: float = 1.0  # toe-off pitch scale: the stride that takes it away / a full stride
+    #: the heel rise's shape ``(c, e)``: the pitch ``θ (c τ² + e τ³ + (1 − c − e) τ⁴)`` from heel off
+    #: (τ = 0) to toe off (τ = 1), its rate at toe off ``θ (4 − 2c − e)`` per roll time (fitted to
+    #: the body by :mod:`generators.walk.heel_rise`)
+    roll_shape: tuple = (1.5, -0.5)
 
 
 @dataclass(frozen=True)
@@ -302,6 +315,7 @@ class FootTrack:
             "soft": np.array([s.soft_off for s in st]),
             "roll_in": np.array([s.roll_in for s in st]),
             "roll_out": np.array([s.roll_out for s in st]),
+            "roll_shape": np.array([s.roll_shape for s in st], dtype=np.float64).reshape(-1, 2),
         }
 
     # ------------------------------------------------------------------ evaluation
@@ -314,7 +328,7 @@ class FootTrack:
         pos, pitch, heading, toe_pitch, phase, in_swing = compiled.pick("generators.walk.kernels", t.size).foot_track(
             t, tb["anchor"], tb["heading"], tb["on"], tb["off"], tb["flat"], tb["ho"], tb["soft"], tb["roll_in"],
             tb["roll_out"], self.lift, _BUMP_SCALE, _BUMPS, m.ankle_off, m.heel_off, m.mtp_off, self.heel_strike_pitch,
-            self.toe_off_pitch, _STEP_UP,
+            self.toe_off_pitch, _STEP_UP, roll_shape=tb["roll_shape"], lowest_pitch=_TOE_ROOM - m.toe_dorsiflexion,
         )
         if self.lateral is not None:  # the swings' sideways bows (zero value, slope and curvature at both ends)
             sw = in_swing
