@@ -1,22 +1,22 @@
 """The trailing foot's heel rise, fitted to the body that walks on it; the knee the legs are planned for.
 
 From heel off to toe off the trailing foot rolls about its balls (:mod:`generators.walk.tracks`),
-``θ (c τ² + (1 − c) τ³)`` heel-up over the roll's time ``τ``. How high the heel has to be at each
+``θ (c τ² + e τ³ + (1 − c − e) τ⁴)`` heel-up over the roll's time ``τ``. How high the heel has to be at each
 moment is not the foot's own business: with the pelvis where the body's balance and the other leg
 put it, the heel's height sets how far the ankle is from the hip, and so the trailing knee. One
-scripted roll for every stance (``θ`` = 62°, ``c`` = 1.5) left the knee dipping after toe off on
+scripted roll for every stance (``θ`` = 62°, ``(c, e)`` = (1.5, −0.5)) left the knee dipping after toe off on
 every cycle (42° → 37° → 60°), and the first full step, whose hip runs ahead of the script,
 pushed off with a nearly straight knee that then whipped to 48° in six frames (a pop of 2.4 times
 the clip's 99th percentile of angular acceleration).
 
-So each stance's two numbers are solved from the planned body instead (the stance leg's geometry
+So each stance's roll is solved from the planned body instead (the stance leg's geometry
 and the body's progress fix the heel's rise, as in the inverted-pendulum walking models of McGeer
 1990 and Kuo 2007), by :func:`fit_rolls`:
 
 * ``θ`` so that the knee is at ``knee_toe_off`` when the toes leave (normal 35–45°), the hip
   where the plan has it then;
-* ``c`` so that it is at ``knee_opposite_strike`` when the other foot strikes (normal ≈ 12°),
-  part way through the roll.
+* the shape ``(c, e)`` so that it is at ``knee_opposite_strike`` when the other foot strikes
+  (normal ≈ 12°), part way through the roll.
 
 For a hip ``H``, the balls ``M`` and the ankle's offset ``v`` from the balls in the foot's frame,
 the ankle sits at ``M + R_y(h) R_x(−p) v`` at toe-up pitch ``p``, and a knee flexed by ``κ`` puts it
@@ -39,14 +39,15 @@ with the script and the better balanced kept (:func:`generators.walk.generate.ge
 
 On the default 20-step walk against the script: the worst pop 2.42 → 1.28 times the 99th
 percentile (the first full stride's push-off left with a knee of 12° that whipped to 48° in six
-frames; now 27°), the CMP–ZMP separation's 90th percentile 16 → 14 cm, the knee at toe off 37°,
-the swinging toes 68° of the rig's 70° at most (69°). On the steady strides the fit sits on its
-bounds (``θ`` = 62°, ``c`` = 0: the heel rising as late and as fast as the roll may): the knee's
-targets ask more than a foot rolling on flat toes can give, and the pelvis is lowered for the rest
-(``_ROLL_SPARE`` short of it: more bent the other knee's loading response, and the envelope's
-fastest corners lost their balance). The knee still dips by 2° after toe off, and the thigh
-reaches 10° behind vertical (normal ≥ 15°): a foot that also rolls over its toe tips at the end
-of the stance would give the rest.
+frames; now 21–33°), the trailing knee when the other foot strikes 39 → 31°, the CMP–ZMP
+separation's 90th percentile 16 → 14 cm, the knee at toe off 37°, the swinging toes 68° of the
+rig's 70° at most (69°). On the steady strides the fit sits on its bounds (``θ`` = 62°, ``c`` = 0:
+the heel rising as late and as fast as the roll may): the knee's targets ask more than a foot
+rolling on flat toes can give, and the pelvis is lowered for part of the rest (``_ROLL_SPARE``
+short of the targets: lowered further, it bent the other knee's loading response to 25–35° and
+lost the balance of the envelope's fastest corners). The knee still dips by 2° after toe off and
+the thigh reaches 10° behind vertical (normal ≥ 15°): a foot that also rolls over its toe tips at
+the end of the stance would give the rest.
 
 The first stance (standing until its push-off), the last two (the walk slowing to a stop), those
 before a step up and those whose outgoing stride is short keep the script: their hips do not run
