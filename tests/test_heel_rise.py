@@ -190,21 +190,24 @@ def test_a_walk_the_fit_cannot_balance_is_made_with_the_script(monkeypatch):
     balanced kept; without the miss, only the fitted one."""
     import generators.walk.generate as G
 
-    made, real_walk, real_departure = [], G._walk, G._departure
+    made, real_walk, missed = [], G._walk, [True]
+    departures = []
 
     def walk(*a, fit, **kw):
         made.append(fit)
-        return real_walk(*a, fit=fit, **kw)
+        r, departure = real_walk(*a, fit=fit, **kw)
+        departures.append(departure)
+        return r, (1.0 if fit and missed[0] else departure)  # (a fitted walk that never came within the tolerance)
 
     monkeypatch.setattr(G, "_walk", walk)
-    # (a fitted walk that never came within the tolerance)
-    monkeypatch.setattr(G, "_departure", lambda r: 1.0 if r.info["heel_rise"] == "fitted" else real_departure(r))
     r = humanoid.walk(steps=8)
     assert made == [True, False] and r.info["heel_rise"] == "scripted"
     assert all(st.roll_shape == (1.5, -0.5) for tr in r.detail.tracks.values() for st in tr.stances)
     made.clear()
-    monkeypatch.setattr(G, "_departure", real_departure)
+    departures.clear()
+    missed[0] = False
     r = humanoid.walk(steps=8)
     assert made == [True] and r.info["heel_rise"] == "fitted"
-    assert real_departure(r) <= WalkOptions().dynamics_tolerance
+    assert departures[0] <= WalkOptions().dynamics_tolerance
+    assert departures[0] == min(v for k, v in r.info.items() if k.startswith("zmp_error_pass_"))  # (the best pass's)
     assert any(st.roll_shape != (1.5, -0.5) for tr in r.detail.tracks.values() for st in tr.stances)

@@ -314,31 +314,25 @@ def generate_walk(plan, skeleton: Skeleton, options: WalkOptions | None = None) 
     # then cannot bring the multi-body ZMP within its tolerance (at corners of the envelope: the
     # fastest gaits of the tallest and shortest walkers, 24 fps under a weak gravity) the walk is
     # made again with the scripted rise, and the better balanced of the two is kept.
-    result = _walk(plan, skeleton, opts, body, rows, fit=True)
-    if _departure(result) > opts.dynamics_tolerance:
-        scripted = _walk(plan, skeleton, opts, body, rows, fit=False)
-        if _departure(scripted) < _departure(result):
+    t = frame_times(start, end, fps)
+    result, departure = _walk(plan, skeleton, opts, body, rows, t, (start, end), fit=True)
+    if departure > opts.dynamics_tolerance:
+        scripted, departure_scripted = _walk(plan, skeleton, opts, body, rows, t, (start, end), fit=False)
+        if departure_scripted < departure:
             result = scripted
     return result
 
 
-def _departure(result) -> float:
-    """The dynamics filter's best pass: how far its multi-body ZMP stayed from the model's (m)."""
-    return min(v for k, v in result.info.items() if k.startswith("zmp_error_pass_"))
-
-
-def _walk(plan, skeleton: Skeleton, opts: WalkOptions, body: "_Body", rows: "_Rows", *, fit: bool) -> Result:
-    """:func:`generate_walk` for a checked plan and the scaled options: with ``fit`` the trailing
-    heels' rises fitted to the body (heel_rise.py), else scripted."""
+def _walk(plan, skeleton: Skeleton, opts: WalkOptions, body: "_Body", rows: "_Rows", t, span, *, fit: bool):
+    """:func:`generate_walk` for a checked plan and the scaled options, at the frame times ``t`` over
+    ``span = (start, end)``: with ``fit`` the trailing heels' rises fitted to the body (heel_rise.py),
+    else scripted. Returns the result and the dynamics filter's best departure (m: how far its
+    multi-body ZMP stayed from the model's)."""
     g = float(plan.params.gravity)
     ts = _time_scale(g)
-    preview, settle = opts.preview * ts, opts.settle * ts
+    preview = opts.preview * ts
     fps = float(opts.fps)
-    start = float(rows.t_on[0])
-    last_on = float(max(rows.t_on[-1], rows.t_on[-2]))
-    end = float(getattr(plan, "end_time", last_on + settle))
-    end = max(end, last_on + settle)
-    t = frame_times(start, end, fps)
+    start, end = span
     T = t.size
 
     tracks = {}
@@ -436,7 +430,7 @@ def _walk(plan, skeleton: Skeleton, opts: WalkOptions, body: "_Body", rows: "_Ro
         padded = np.vstack((np.repeat(err[:1], lead, 0), err, np.repeat(err[-1:], lead, 0)))
         return preview_control(padded, 1 / fps, z_c, g, preview=preview, frames=T)[0][lead : lead + T]
 
-    _, _, (_, (root, leg_rots), tracks, poses) = run_filter(
+    departure, _, (_, (root, leg_rots), tracks, poses) = run_filter(
         filter_pass, correction, root_xz, (zmp - p_model, planned, tracks, poses), passes=opts.dynamics_passes,
         max_passes=opts.dynamics_max_passes, tolerance=opts.dynamics_tolerance, diagnostics=diagnostics)
     local = legs.finish(leg_rots)
@@ -451,7 +445,7 @@ def _walk(plan, skeleton: Skeleton, opts: WalkOptions, body: "_Body", rows: "_Ro
         ground=terrain, gravity=g, norms=walk_norms(terrain), checks=() if terrain.is_flat else (_stairs_note,),
         debug=debug_geometry,
         detail=WalkDetail(plan, tracks, p_ref_frames, ground), info=diagnostics,
-    )
+    ), departure
 
 
 def _cart_path(tp, c, cd, cdd, t):
