@@ -61,6 +61,8 @@ from dataclasses import replace
 
 import numpy as np
 
+from humanoid import interp
+
 __all__ = ["KneeTargets", "TOE_OFF_RATE", "pitch_for_knee", "fit_rolls", "roll_through", "rolls_with_body"]
 
 
@@ -124,10 +126,11 @@ class KneeTargets:
                 inside = strikes[(strikes > st.t_heel_off + 1e-3) & (strikes < st.t_off - 1e-3)]
                 tm = float(inside[0]) if inside.size else None
                 self.rolls[side].append((i, tm))
-                mid = 0.5 * (st.t_heel_off + st.t_off) if tm is None else tm
-                km = max(opts.knee_opposite_strike, opts.min_knee_flexion) if tm is not None else None
-                x = (st.t_heel_off, mid, st.t_off)
-                y = (opts.min_knee_flexion, km if km is not None else 0.5 * (opts.min_knee_flexion + opts.knee_toe_off), opts.knee_toe_off)
+                # (without a strike in the roll: the straight line from heel off to toe off, as a
+                # monotone cubic through two points is, through its middle)
+                lo, hi = opts.min_knee_flexion, opts.knee_toe_off
+                x = (st.t_heel_off, 0.5 * (st.t_heel_off + st.t_off) if tm is None else tm, st.t_off)
+                y = (lo, 0.5 * (lo + hi) if tm is None else max(opts.knee_opposite_strike, lo), hi)
                 rows.append((*x, *y, *_monotone_slopes(x, y), RELEASE * (st.t_off - st.t_on) / 0.6))
             self._table[side] = np.array(rows, dtype=np.float64).reshape(-1, 10)
         self.tracks = tracks
@@ -158,10 +161,6 @@ class KneeTargets:
         after = (t > x2) & (t < x2 + ease)
         return np.where(after, np.maximum(k, end + (lo - end) * w * w * (3 - 2 * w)), k)
 
-    def strike_in(self, side: str, i: int):
-        """The other foot's heel strike during stance ``i``'s roll (s), or None."""
-        return next((tm for j, tm in self.rolls[side] if j == i), None)
-
 
 def _monotone_slopes(x, y) -> tuple[float, float, float]:
     """The slopes at three points of a monotone C¹ cubic through them (Fritsch and Carlson 1980, as
@@ -190,24 +189,11 @@ def rolls_with_body(track, i: int) -> bool:
     return 0 < i < len(track.stances) - 2 and not st.soft_off and st.t_off > st.t_heel_off and st.roll_out >= 0.75
 
 
-def _hermite(t, x, when):
-    """``x (T, 3)`` sampled at ``t`` at times ``when``: cubic Hermite with central-difference slopes
-    (C¹, so the pitch solved from it has a rate at toe off)."""
-    v = np.gradient(x, t, axis=0) if t.size > 1 else np.zeros_like(x)
-    j = np.clip(np.searchsorted(t, when, side="right") - 1, 0, max(t.size - 2, 0))
-    h = (t[j + 1] - t[j]) if t.size > 1 else np.ones_like(when)
-    s = ((when - t[j]) / h)[:, None]
-    h00, h10, h01, h11 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, -2 * s**3 + 3 * s**2, s**3 - s**2
-    return h00 * x[j] + h10 * h[:, None] * v[j] + h01 * x[j + 1] + h11 * h[:, None] * v[j + 1]
-
-
 def _mtp(tr, idx):
-    m = tr.model
+    """The balls' world points ``(n, 3)`` of stances ``idx`` of a track, and their headings ``(n,)``."""
     anchor = np.array([tr.stances[i].anchor for i in idx]).reshape(-1, 3)
     heading = np.array([tr.stances[i].heading for i in idx])
-    c, s = np.cos(heading), np.sin(heading)
-    off = np.asarray(m.mtp_off, float)
-    return anchor + np.stack((c * off[0] + s * off[2], np.full_like(c, off[1]), -s * off[0] + c * off[2]), -1), heading
+    return anchor + _from_foot(np.broadcast_to(np.asarray(tr.model.mtp_off, float), anchor.shape), heading), heading
 
 
 #: the roll's rate at toe off, per roll time and toe-off pitch: the script's (1.5τ² − 0.5τ³), so the
@@ -254,34 +240,35 @@ def _pitch_or_bound(hip, mtp, heading, v, m, knee, guess):
 def fit_rolls(tracks, t, hips, knees: KneeTargets, *, lowest: float) -> dict:
     """Each track with every roll of ``knees`` (:func:`rolls_with_body`) fitted to the hips ``hips[side] (T, 3)``
     at the clip's times ``t`` (module docstring): the script's ``θ`` (``roll_out``) so that the
-    knee is at ``knee_toe_off`` at toe off, and its shape ``c`` (``roll_shape``, in [0, 3]: a heel
-    that never sinks back) so that it is at ``knee_opposite_strike`` when the other foot strikes.
+    knee is at ``knee_toe_off`` at toe off, and its shape ``(c, e)`` (``roll_shape``: :func:`roll_through`,
+    a heel that never sinks back) so that it is at ``knee_opposite_strike`` when the other foot strikes.
     ``θ`` stays between ``lowest`` (less for a short step, as the script scales it) and
-    ``toe_off_pitch``; where no pitch reaches a knee, the bound nearer to it."""
+    ``toe_off_pitch``; where no pitch reaches a knee, the bound nearer to it. The hips between the
+    frames: cubic Hermite, Catmull-Rom tangents (:func:`humanoid.interp.hermite`)."""
     o = knees.opts
     out = {}
     for side, tr in tracks.items():
-        idx = [i for i, _ in knees.rolls[side]]
-        if not idx:
+        if not knees.rolls[side]:
             out[side] = tr
             continue
+        idx = [i for i, _ in knees.rolls[side]]
+        tm = np.array([np.nan if x is None else x for _, x in knees.rolls[side]])  # (the other foot's strikes)
         m = tr.model
         v = np.asarray(m.ankle_off, float) - np.asarray(m.mtp_off, float)
         mtp, heading = _mtp(tr, idx)
         sts = [tr.stances[i] for i in idx]
         ho, to = np.array([st.t_heel_off for st in sts]), np.array([st.t_off for st in sts])
         scale = np.minimum([st.roll_out for st in sts], 1.0)  # (the script's, for the stride)
-        p_to = _pitch_or_bound(_hermite(t, hips[side], to), mtp, heading, v, m, np.full(to.shape, o.knee_toe_off),
-                               tr.toe_off_pitch * scale)
+        p_to = _pitch_or_bound(interp.hermite(t, hips[side], to, clamp=True), mtp, heading, v, m,
+                               np.full(to.shape, o.knee_toe_off), tr.toe_off_pitch * scale)
         theta = np.clip(p_to, lowest * scale, tr.toe_off_pitch)
-        tm = np.array([np.nan if (x := knees.strike_in(side, i)) is None else x for i in idx])
         tau = (tm - ho) / (to - ho)
         shape = np.array([st.roll_shape for st in sts], dtype=np.float64).reshape(-1, 2)
         ok = np.isfinite(tm) & (tau > 1e-6) & (tau < 1.0 - 1e-6)
         if ok.any():
             km = np.full(int(ok.sum()), max(o.knee_opposite_strike, o.min_knee_flexion))
             tk = tau[ok]
-            p_m = _pitch_or_bound(_hermite(t, hips[side], tm[ok]), mtp[ok], heading[ok], v, m, km,
+            p_m = _pitch_or_bound(interp.hermite(t, hips[side], tm[ok], clamp=True), mtp[ok], heading[ok], v, m, km,
                                   theta[ok] * (1.5 * tk**2 - 0.5 * tk**3))
             shape[ok] = roll_through(np.minimum(p_m / theta[ok], 1.0), tk)
         stances = list(tr.stances)
