@@ -29,6 +29,7 @@ from dataclasses import dataclass, fields, replace
 import numpy as np
 
 from humanoid import compiled, hanim, interp, quat
+from humanoid.balance import G as _G_EARTH  # (m/s²: the gravity the walk's times and accelerations below are for)
 from humanoid.contacts import ContactSchedule
 from humanoid.limits import check_clip
 from humanoid.motion import Clip, frame_times
@@ -53,7 +54,6 @@ _ROLL_SPARE = 14.0 * _DEG  # over a fitted roll the pelvis is planned for a knee
 # (heel_rise.py; at least min_knee_flexion): with less, the other knee's loading response bent 25–35° and the
 # envelope's fastest corners lost their balance
 _REACH_MARGIN = 0.0005  # m: the pelvis stays this far under the legs' reach (near straight, 1 mm is ~3° of knee)
-_G_EARTH = 9.81  # m/s²: the gravity the walk's times and accelerations above are for
 #: Frames per second the walk is made and checked at: film's 24 to high-speed 240 (below 24
 #: a heel strike falls between frames; above 240 nothing is gained).
 FPS_RANGE = (24.0, 240.0)

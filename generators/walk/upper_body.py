@@ -64,6 +64,7 @@ from __future__ import annotations
 import numpy as np
 
 from humanoid import compiled
+from humanoid.balance import G as _G_EARTH  # (m/s²: the gravity the reference body's speed is for)
 
 __all__ = ["upper_body_keys", "upper_body_signals", "REF_LEG", "REF_SPEED"]
 
@@ -72,7 +73,6 @@ __all__ = ["upper_body_keys", "upper_body_signals", "REF_LEG", "REF_SPEED"]
 REF_LEG = (0.530 - 0.039) * 1.75
 #: m/s: the speed the upper body's style values are for (on the reference body, on Earth).
 REF_SPEED = 1.3
-_G_EARTH = 9.81
 
 
 def upper_body_signals(t, heel_strikes, env, speed, leg: float, g: float, ts: float, fps: float, opts, smooth) -> dict:
