@@ -255,17 +255,21 @@ def _events(curves: Mapping[str, np.ndarray], to: np.ndarray) -> dict[str, tuple
     return out
 
 
+def _spectrum(c) -> np.ndarray:
+    """Per row, the discrete Fourier transform of the cycle less its chord (0 % to 100 %), ``(C, 51)``."""
+    x = c - (c[:, :1] + (PCT / 100.0) * (c[:, -1:] - c[:, :1]))
+    return np.fft.rfft(x[:, :100], axis=1)
+
+
 def _harmonic(c, k: int) -> np.ndarray:
     """Per row, the complex amplitude of harmonic ``k`` of the cycle less its chord (0 % to 100 %):
     the row is ``|h| cos(2π k p / 100 + arg h)`` in it, ``p`` the percent."""
-    x = c - (c[:, :1] + (PCT / 100.0) * (c[:, -1:] - c[:, :1]))
-    return np.fft.rfft(x[:, :100], axis=1)[:, k] / 50.0
+    return _spectrum(c)[:, k] / 50.0
 
 
 def _dominant(c):
     """Per row, the dominant harmonic (1–6 per cycle) of the cycle less its chord, and which rows move."""
-    x = c - (c[:, :1] + (PCT / 100.0) * (c[:, -1:] - c[:, :1]))
-    amp = np.abs(np.fft.rfft(x[:, :100], axis=1))[:, 1:7]
+    amp = np.abs(_spectrum(c))[:, 1:7]
     return (1 + np.argmax(amp, axis=1)).astype(np.float64), amp.max(axis=1) > 1e-9
 
 
