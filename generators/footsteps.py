@@ -1342,7 +1342,11 @@ VERSION = 1
 _TOP_FIELDS = ("format", "version", "description", "units", "gait", "footprints")
 _FOOTPRINT_FIELDS = ("side", "position", "heading", "height", "time", "duration")
 _FOOTPRINT_REQUIRED = ("side", "position")
-_GAIT_FIELDS = tuple(f.name for f in fields(GaitParams)) + ("speed",)
+#: the gait block's style knobs (generators/walk/style.py says what each does and its range): the
+#: walk's, not the plan's, so :func:`load_gait` passes over them and :func:`load_style` reads them
+STYLE_FIELDS = ("arm_swing", "trunk_lean", "bounce", "knee_bend", "hip_sway")
+STYLE_ANGLES = ("trunk_lean", "knee_bend")  # (in the file's angle unit, degrees by default)
+_GAIT_FIELDS = tuple(f.name for f in fields(GaitParams)) + ("speed",) + STYLE_FIELDS
 _UNITS = {"length": ("m",), "angle": ("deg", "rad"), "time": ("s",)}
 
 
@@ -1486,7 +1490,8 @@ def load_gait(source, leg_length: float) -> GaitParams:
             raise FootprintError(f"{at}unknown field {shown(repr(key))}; allowed: {', '.join(_GAIT_FIELDS)}")
     if "speed" in gait and "cadence" in gait:
         raise FootprintError(f"{at}give cadence or speed, not both")
-    values = {key: _real(v, f"field {shown(repr(key))}", lambda msg: FootprintError(at + msg)) for key, v in gait.items()}
+    values = {key: _real(v, f"field {shown(repr(key))}", lambda msg: FootprintError(at + msg)) for key, v in gait.items()
+              if key not in STYLE_FIELDS}
     if "toe_out" in values:
         values["toe_out"] *= _angle_scale(doc, where)
     speed = values.pop("speed", None)
@@ -1496,6 +1501,20 @@ def load_gait(source, leg_length: float) -> GaitParams:
         return params.with_speed(speed) if speed is not None else params
     except ValueError as exc:
         raise FootprintError(f"{at}{exc}") from None
+
+
+def load_style(source) -> dict:
+    """The style knobs of a footprint file's ``"gait"`` block (:data:`STYLE_FIELDS`), as numbers, the
+    angles in radians; their ranges are the walk's to check (:class:`generators.walk.style.GaitStyle`)."""
+    doc, where = _read(source)
+    gait = doc.get("gait", {})
+    if not isinstance(gait, dict):  # (load_gait says how it should be)
+        return {}
+    at = f"{where}gait: "
+    out = {key: _real(v, f"field {shown(repr(key))}", lambda msg: FootprintError(at + msg))
+           for key, v in gait.items() if key in STYLE_FIELDS}
+    scale = _angle_scale(doc, where)
+    return {k: v * scale if k in STYLE_ANGLES else v for k, v in out.items()}
 
 
 def _footprint_row(fp: Footprint) -> dict:

@@ -22,6 +22,8 @@ from humanoid.generator import Generator
 from humanoid.result import Result
 from humanoid.skeleton import Skeleton
 
+from .style import GaitStyle
+
 if TYPE_CHECKING:
     from .generate import WalkOptions
 
@@ -56,6 +58,16 @@ def parse_path(spec: str):
         return fs.Polyline(points=pts) if kind == "polyline" else fs.HermiteCurve(waypoints=pts)
     raise ValueError(f"path: unknown kind {kind!r} in {spec!r}; use straight:DIST, arc:ANGLE_DEG,RADIUS, "
                      "polyline:x,z;x,z;... or hermite:x,z;x,z;...")
+
+
+def _file_style(source) -> GaitStyle:
+    """The style knobs of a footprint file's gait block; out of range, an error naming the file."""
+    knobs = fs.load_style(source)  # (its own errors name the file and the field)
+    try:
+        return GaitStyle(**knobs)
+    except ValueError as exc:
+        where = f"{source.name}: " if isinstance(source, fs.FootprintFile) else ""
+        raise fs.FootprintError(f"{where}gait: {exc}") from None
 
 
 def _number(text: str, spec: str) -> float:
@@ -112,6 +124,12 @@ def walk(
     cadence: float | None = None,
     speed: float | None = None,
     double_support: float | None = None,
+    arm_swing: float | None = None,
+    trunk_lean: float | None = None,
+    bounce: float | None = None,
+    knee_bend: float | None = None,
+    hip_sway: float | None = None,
+    style: GaitStyle | None = None,
     options: WalkOptions | None = None,
 ) -> Result:
     """Walk a rig over footprints, along a path, or straight ahead.
@@ -135,8 +153,15 @@ def walk(
         The gait, in metres, radians, steps per minute, m/s and a fraction of the gait cycle;
         the footprint file's or the rig's defaults otherwise (``speed`` sets the cadence, or with
         ``cadence`` the step length; all three over-determine the gait).
+    arm_swing, trunk_lean, bounce, knee_bend, hip_sway : float, optional
+        The style knobs (:mod:`generators.walk.style`: what each does, and the range inside which
+        every check holds): the arms' swing and the pelvis's bounce and sway as scales of the
+        normal (1), the trunk's lean and the stance knee's least bend in radians. They override
+        ``style``'s, which override the footprint file's ``gait`` block.
+    style : GaitStyle, optional
+        The same knobs in one object.
     options : WalkOptions, optional
-        Style and numerics of the motion (``fps`` above takes precedence).
+        Style and numerics of the motion in detail (``fps`` above and the style knobs take precedence).
 
     Returns
     -------
@@ -147,7 +172,10 @@ def walk(
     from .generate import WalkOptions, generate_walk
 
     t0 = time.perf_counter()
+    knobs = GaitStyle(**{k: v for k, v in (("arm_swing", arm_swing), ("trunk_lean", trunk_lean), ("bounce", bounce),
+                                          ("knee_bend", knee_bend), ("hip_sway", hip_sway)) if v is not None})
     kind, value = _sources(source, steps, path, footprints)
+    looks = GaitStyle()
     skel = _skeleton(rig, height, mass)
     leg = skel.leg_length()
     plan = value if isinstance(value, fs.FootstepPlan) else None
@@ -156,6 +184,7 @@ def walk(
     if plan is None:
         if kind == "footprints" and isinstance(value, (fs.FootprintFile, dict)):
             params = fs.load_gait(value, leg)
+            looks = _file_style(value)
             if gravity is not None:
                 params = replace(params, gravity=gravity)
         else:
@@ -188,9 +217,10 @@ def walk(
     elif any(v is not None for v in (gravity, step_length, step_width, toe_out, cadence, speed, double_support)):
         raise ValueError("walk: a FootstepPlan is already timed; its gait cannot be changed here")
     t1 = time.perf_counter()
-    opts = replace(options or WalkOptions(), fps=float(fps))
+    looks = looks.merged(style or GaitStyle()).merged(knobs)
+    opts = looks.options(replace(options or WalkOptions(), fps=float(fps)))
     result = generate_walk(plan, skel, opts)
-    info = dict(result.info, time_plan_s=t1 - t0, time_generate_s=time.perf_counter() - t1)
+    info = dict(result.info, style=looks.given, time_plan_s=t1 - t0, time_generate_s=time.perf_counter() - t1)
     return replace(result, info=info)
 
 
@@ -211,14 +241,26 @@ def _add_arguments(p: argparse.ArgumentParser):
     p.add_argument("--cadence", type=float, help="steps per minute")
     p.add_argument("--speed", type=float, help="m/s (sets the cadence)")
     p.add_argument("--double-support", type=float, help="fraction of the gait cycle (0.2)")
+    st = p.add_argument_group("style (generators/walk/style.py; inside these ranges every check holds)")
+    st.add_argument("--arm-swing", type=float, help="× the normal arm swing, 0–1.6 (1)")
+    st.add_argument("--trunk-lean", type=float, help="degrees of forward lean at speed, 0–10 (3)")
+    st.add_argument("--bounce", type=float, help="× the pelvis's rise and fall, 0.5–1.5 (1)")
+    st.add_argument("--knee-bend", type=float, help="degrees: the stance knee's least bend, 2 straight-legged – 20 relaxed (5)")
+    st.add_argument("--hip-sway", type=float, help="× the pelvis's list and rotation, 0–2 (1)")
 
     def kwargs(args) -> dict:
         return dict(steps=args.steps, path=args.path, footprints=args.footprints, rig=args.rig, height=args.height,
                     mass=args.mass, fps=args.fps, gravity=args.gravity, step_length=args.step_length,
                     step_width=args.step_width, toe_out=None if args.toe_out is None else np.radians(args.toe_out),
-                    cadence=args.cadence, speed=args.speed, double_support=args.double_support)
+                    cadence=args.cadence, speed=args.speed, double_support=args.double_support,
+                    arm_swing=args.arm_swing, trunk_lean=_radians(args.trunk_lean), bounce=args.bounce,
+                    knee_bend=_radians(args.knee_bend), hip_sway=args.hip_sway)
 
     return kwargs
+
+
+def _radians(deg):
+    return None if deg is None else float(np.radians(deg))
 
 
 def _summary(result: Result) -> str:

@@ -106,6 +106,7 @@ class WalkOptions:
     knee_toe_off: float = 36.0 * _DEG  # ... and at toe off (normal 35–45°): the heel rises to fit (heel_rise.py)
     pelvis_rotation: float = 4.0 * _DEG
     pelvis_obliquity: float = 4.0 * _DEG
+    bounce: float = 1.0  # × the pelvis's rise and fall from step to step (style.py: 0.5–1.5; only ever lowered)
     # the upper body (generators/walk/upper_body.py says what each does, and on what sources)
     thorax_rotation: float = 4.25 * _DEG  # the thorax's transverse rotation ±, against the pelvis's ±pelvis_rotation
     thorax_phase: float = 145.0 * _DEG  # ... lagging the pelvis by this at 1.3 m/s (0 in phase, 180° a mirror) ...
@@ -712,7 +713,8 @@ def _signals(rows: _Rows, tracks, poses, t, plan, com_xz, fps, g, opts: WalkOpti
     leg = float(np.mean([tr.model.thigh + tr.model.shank for tr in tracks.values()]))
     env = _eased_events(t, [(a, abs(v)) for a, v in events_s])
     upper = upper_body_signals(t, [(rows.t_on[k], rows.side[k]) for k in range(2, n)], env, speed, leg, g, ts, fps, opts, _gaussian)
-    return dict(s=s, o=o, heading=heading, roll=roll, lean=lean, opts=opts, ts=ts, upper=upper)
+    return dict(s=s, o=o, heading=heading, roll=roll, lean=lean, opts=opts, ts=ts, upper=upper,
+                step_frames=60.0 / float(plan.params.cadence) * fps)
 
 
 # ---------------------------------------------------------------------- pelvis height
@@ -744,6 +746,7 @@ def _root_height(body: _Body, poses, signals, root_xz, fps):
                       for s, m in ((s, body.feet[s]) for s in sides)])
     env = kernels.reach_envelope(root_xz, np.stack([hip_off[s] for s in sides]), np.stack([poses[s].ankle_pos for s in sides]),
                                  d_max, _REACH_MARGIN)
+    env = _bounced(env, signals["opts"].bounce, signals["step_frames"])
     # a smooth curve under the envelope: the highest one made of downward parabolas of the
     # pelvis's largest vertical deceleration (a morphological opening: it rides the envelope
     # wherever that bends less, as over each stance leg, and rounds off its narrow peaks),
@@ -755,6 +758,22 @@ def _root_height(body: _Body, poses, signals, root_xz, fps):
     half = int(min(np.ceil(np.sqrt(max(float(np.ptp(env)), 1e-6) / min(c, c_up))), 2 * ts * fps))
     w = max(int(_PELVIS_BLUR * ts * fps), 3)
     return kernels.pelvis_curve(env, c, c_up, half, w / 3.0, w, gain=1.5, tol=1e-5, rounds=10)
+
+
+def _bounced(env, bounce: float, step_frames: float) -> np.ndarray:
+    """The reach envelope ``env (T,)`` with its rise and fall from step to step scaled by ``bounce``
+    (the style knob, :mod:`generators.walk.style`), only ever lowered, so that every foot stays
+    within reach: below 1 each frame is drawn towards the lowest envelope within half a step of it
+    (the dips of double support), ``env − (1 − b)(env − low)``; above 1 pushed away from the highest
+    (the peaks over the stance leg), ``env − (b − 1)(high − env)``. The smooth curve under it
+    (:func:`_root_height`) rounds what this leaves."""
+    if bounce == 1.0:
+        return env
+    w = 2 * max(int(round(0.5 * step_frames)), 1) + 1
+    win = np.lib.stride_tricks.sliding_window_view(np.pad(env, w // 2, mode="edge"), w)
+    if bounce < 1.0:
+        return env - (1.0 - bounce) * (env - win.min(axis=1))
+    return env - (bounce - 1.0) * (win.max(axis=1) - env)
 
 
 # ---------------------------------------------------------------------- swing tuning
