@@ -172,8 +172,9 @@ def _convert(args) -> int:
     extension(args.output, WRITERS, "write it")
     outs = _outputs([args.input], ("the output", args.output))
     clip = read_clip(args.input, units=args.units)
+    g = clip.skeleton.meta.get("gravity")  # (a USD file keeps the gravity its motion was made under)
     with outs.writing() as tmp:
-        write_clip(tmp[args.output], clip)
+        write_clip(tmp[args.output], clip, **({"gravity": g} if g is not None and extension(args.output) != ".bvh" else {}))
     guess = clip.skeleton.meta.get("bvh_units_guess")
     if guess:  # (after the work: a failure is the one line)
         print(f"humanoid: note: {args.input}: {guess}", file=sys.stderr)
@@ -205,6 +206,19 @@ def _info(args) -> int:
 
 
 # ---------------------------------------------------------------------- seeing the motion: check, preview, plot
+def _gravity_arg(text: str) -> float:
+    """``--gravity``: m/s², a finite number within 0.01–1000 (as a file may say: humanoid.usd)."""
+    import math
+
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected m/s² (9.81 on Earth, 1.62 on the Moon), got {text!r}") from None
+    if not (math.isfinite(value) and 0.01 <= value <= 1000.0):
+        raise argparse.ArgumentTypeError(f"must be within 0.01–1000 m/s², got {text!r}")
+    return value
+
+
 def _units_arg(text: str):
     """``--units``: metres per file unit (a number) or cm / m / mm."""
     try:
@@ -242,6 +256,7 @@ def _size_arg(text: str) -> tuple[int, int]:
 def _surveyed(args, *, strict: bool = True, check=None):
     """Read the file with --names / --units / --frames and measure it (humanoid.survey); ``check``
     sees the clip first (what depends on it is checked before the work)."""
+    from humanoid.balance import G
     from humanoid.files import read_clip
     from humanoid.survey import read_name_map, survey
 
@@ -256,7 +271,8 @@ def _surveyed(args, *, strict: bool = True, check=None):
             raise ValueError(f"--frames: no frames selected from the {clip.num_frames} frames of {args.file}") from None
     if check is not None:
         check(clip)
-    return clip, survey(clip, names or None, body_mass=args.mass, strict=strict)
+    g = args.gravity if args.gravity is not None else clip.skeleton.meta.get("gravity", G)
+    return clip, survey(clip, names or None, body_mass=args.mass, strict=strict, g=g)
 
 
 class _FrameBar:
@@ -431,6 +447,8 @@ def _parser() -> argparse.ArgumentParser:
     seen.add_argument("--units", type=_units_arg, help="BVH: metres per file unit (0.056444 for CMU) or cm, m, mm")
     seen.add_argument("--frames", type=_frames_arg, metavar="A:B", help="only these frames (a slice, e.g. 1:)")
     seen.add_argument("--mass", type=float, default=70.0, help="body mass in kg for derived segment masses (70)")
+    seen.add_argument("--gravity", type=_gravity_arg, metavar="G", help="m/s² the motion was made under (default: what "
+                      "the file says, as humanoid writes it in a USD layer, else 9.81)")
     seen.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
 
     chk = sub.add_parser("check", parents=[seen], help="the contact, balance and gait report of a file "

@@ -157,6 +157,7 @@ class Result:
             if keys_only or debug:
                 raise ValueError(f"{str(target)!r}: a BVH file holds frames only (no keys-only, no debug geometry)")
             return write_clip(target, self.clip, **options)
+        options.setdefault("gravity", self.gravity)  # (USD keeps it: humanoid check balances under it)
         extras = self.extras + (tuple(self.debug(self)) if debug and self.debug is not None else ())
         if not keys_only:
             return write_clip(target, self.clip, extras=extras, **options)

@@ -124,6 +124,7 @@ __all__ = [
 ]
 
 _SIDES = ("l", "r")
+_SPEED_TOL = 0.15  # m/s: a sole point slower than this (on Earth; × √(g/9.81) elsewhere) may be a contact
 _ARM = hanim.ARM
 _DC = A.DRILLIS_CONTINI
 _DE_LEVA = A.DE_LEVA_SEGMENTS
@@ -747,7 +748,7 @@ def survey(
 
     Contacts come from :func:`humanoid.contacts.detect_contacts` with the height tolerance
     of the contact check itself (2 mm by default): a sole point is on the ground when it is
-    within what the report accepts as on the ground, and moves slower than 0.15 m/s; runs
+    within what the report accepts as on the ground, and moves slower than 0.15 m/s (× √(g/9.81)); runs
     shorter than 3 frames are dropped. (With the detector's default 10 mm, a heel rising
     slowly from a planted foot counts as in contact up to 10 mm high and fails the 2 mm
     height check of a flawless walk.)
@@ -762,7 +763,8 @@ def survey(
     height_tol : float
         Metres, for the contact detection.
     g : float
-        m/s².
+        m/s²: the balance is measured under it, and the contacts' speed limit is scaled by
+        √(g/9.81) (dynamic similarity: a walk under weaker gravity is slower throughout).
     strict : bool
         When the feet cannot be found (and the skeleton has no sole sites), raise
         :class:`~humanoid.errors.HumanoidError` (True), or return a survey of the motion alone
@@ -783,7 +785,10 @@ def survey(
     skel = ann.skeleton
     c = Clip(skel, clip.times, clip.root_translation, clip.local_rot, clip.fps)
     posed = PosedClip(skel, c)
-    detected = detect_contacts(posed, height_tol=height_tol)
+    # (a foot's speeds scale with √g by dynamic similarity: on the Moon a heel rising off a planted foot
+    # stays under Earth's 0.15 m/s for 2.5 times as long and would count as a contact that drifts)
+    speed_tol = _SPEED_TOL * float(np.sqrt(g / B.G))
+    detected = detect_contacts(posed, height_tol=height_tol, speed_tol=speed_tol)
     feet = {k: v for k, v in ann.feet.items() if k in ("left", "right")}
     if set(feet) == {"left", "right"}:
         schedule = ContactSchedule(detected.sites, detected.contact, feet=feet)
@@ -795,7 +800,8 @@ def survey(
                      "from the legs; see humanoid.survey)")
     notes.extend(ann.notes)
     notes.append(f"contacts detected from the motion: a sole point within {height_tol * 1e3:g} mm of the ground, "
-                 "moving slower than 0.15 m/s, for at least 3 frames")
+                 f"moving slower than {speed_tol:.3g} m/s, for at least 3 frames"
+                 + ("" if g == B.G else f" (0.15 m/s × √(g / 9.81), g = {g:g} m/s²)"))
     floor = _floor_note(skel, c)
     if floor:
         notes.append(floor)

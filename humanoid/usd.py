@@ -257,6 +257,7 @@ def _prepare_layer(
     extras,
     root_name: str,
     rig_data: bool,
+    gravity: float | None = None,
 ):
     """Validate and convert everything, then return the function that authors it into a layer.
 
@@ -308,6 +309,8 @@ def _prepare_layer(
             layer.pseudoRoot.SetInfo("upAxis", frame.up_axis)
             layer.pseudoRoot.SetInfo("metersPerUnit", frame.meters_per_unit)
             layer.documentation = f"Written by humanoid {__version__}: skeleton {skeleton.name!r}, {F} frames at {fps:g} fps"
+            if gravity is not None:  # (what the motion was balanced under: humanoid check reads it back)
+                layer.customLayerData = {GRAVITY_KEY: gravity}
 
             root_path = Sdf.Path.absoluteRootPath.AppendChild(root_name)
             skel_path = root_path.AppendChild("Skeleton")
@@ -578,13 +581,14 @@ def _save_atomic(author, target: Path, ext: str) -> None:
 
 
 def _write(path, skeleton, codes, root_translation, local_rot, fps, *, up_axis, meters_per_unit, skin, extras,
-           root_name, rig_data) -> Path:
+           root_name, rig_data, gravity=None) -> Path:
     target, ext = _check_path(path)
+    gravity = _gravity(gravity)
     frame = _Frame(up_axis, meters_per_unit)
     if not isinstance(root_name, str) or not root_name.isidentifier() or not root_name.isascii():
         raise ValueError(f"root_name must be a valid USD prim name (an ASCII identifier), got {root_name!r}")
     author = _prepare_layer(skeleton, codes, root_translation, local_rot, fps, frame=frame, skin=bool(skin), extras=tuple(extras or ()),
-                            root_name=root_name, rig_data=bool(rig_data))
+                            root_name=root_name, rig_data=bool(rig_data), gravity=gravity)
     _save_atomic(author, target, ext)
     return target
 
@@ -599,6 +603,7 @@ def write_usd(
     extras=(),
     root_name: str = "Humanoid",
     rig_data: bool = True,
+    gravity: float | None = None,
 ) -> Path:
     """Write ``clip`` as a UsdSkel file, every frame time-sampled.
 
@@ -630,6 +635,10 @@ def write_usd(
         Store the rig's segment masses, centres of mass, limits, sites and meta as
         ``humanoid:*`` attributes on the Skeleton, so that :func:`read_usd` gives the
         whole rig back.
+    gravity : float, optional
+        m/s²: the gravity the motion was made under, kept in the layer's ``customLayerData``
+        (``humanoid:gravity``); :func:`read_usd` gives it back in ``skeleton.meta["gravity"]``,
+        and ``humanoid check`` measures the balance under it.
 
     Returns
     -------
@@ -641,7 +650,8 @@ def write_usd(
     codes = _time_codes(clip.times, clip.fps)
     # The clip validated its arrays; what is converted for the file is checked again before writing.
     return _write(path, clip.skeleton, codes, clip.root_translation, clip.local_rot, clip.fps, up_axis=up_axis,
-                  meters_per_unit=meters_per_unit, skin=skin, extras=extras, root_name=root_name, rig_data=rig_data)
+                  meters_per_unit=meters_per_unit, skin=skin, extras=extras, root_name=root_name, rig_data=rig_data,
+                  gravity=gravity)
 
 
 def write_usd_keys(
@@ -658,6 +668,7 @@ def write_usd_keys(
     extras=(),
     root_name: str = "Humanoid",
     rig_data: bool = True,
+    gravity: float | None = None,
 ) -> Path:
     """Write only the interpolation keys, each at its own time code ``key_time * fps``.
 
@@ -687,7 +698,24 @@ def write_usd_keys(
     if codes.size > 1 and np.any(np.diff(codes) <= 0):
         raise ValueError("key times must be strictly increasing")
     return _write(path, skeleton, codes, root, local, fps, up_axis=up_axis, meters_per_unit=meters_per_unit, skin=skin,
-                  extras=extras, root_name=root_name, rig_data=rig_data)
+                  extras=extras, root_name=root_name, rig_data=rig_data, gravity=gravity)
+
+
+#: the layer's customLayerData key holding the gravity a motion was made under (m/s²)
+GRAVITY_KEY = "humanoid:gravity"
+_GRAVITY_RANGE = (0.01, 1000.0)  # m/s²: what a file may say (the walk's own envelope is narrower: 1–12)
+
+
+def _gravity(g, where: str = "gravity"):
+    """``g`` as a float within :data:`_GRAVITY_RANGE` (None stays None); ValueError otherwise."""
+    if g is None:
+        return None
+    if isinstance(g, bool) or not isinstance(g, (int, float, np.integer, np.floating)) or not np.isfinite(g):
+        raise ValueError(f"{where} must be a finite number of m/s², got {shown(repr(g))}")
+    lo, hi = _GRAVITY_RANGE
+    if not lo <= float(g) <= hi:
+        raise ValueError(f"{where} is {float(g):g} m/s²; it must be within {lo:g}–{hi:g}")
+    return float(g)
 
 
 # ====================================================================== reading
@@ -1012,6 +1040,17 @@ def read_usd(path, *, prim_path: str | None = None) -> Clip:
         return _read(stage, str(path), prim_path)
 
 
+def _read_gravity(stage, path: str) -> dict:
+    """``{"gravity": g}`` when the root layer says what gravity the motion was made under."""
+    g = stage.GetRootLayer().customLayerData.get(GRAVITY_KEY)
+    if g is None:
+        return {}
+    try:
+        return {"gravity": _gravity(g, f"{shown(path)}: customLayerData {GRAVITY_KEY}")}
+    except ValueError as e:
+        raise FileFormatError(str(e)) from None
+
+
 def _read(stage, path: str, prim_path) -> Clip:
     _, Usd, UsdGeom, UsdSkel, Vt = _pxr()
     skel_prim, root_prim = _find_skeleton(stage, path, prim_path)
@@ -1127,7 +1166,8 @@ def _read(stage, path: str, prim_path) -> Clip:
             limits=rig.get("limits"),
             sites=rig.get("sites", ()),
             name=rig.get("name", skel_prim.GetName()),
-            meta={**rig.get("meta", {}), "usd_source": str(path), "usd_skeleton": str(skel_prim.GetPath())},
+            meta={**rig.get("meta", {}), "usd_source": str(path), "usd_skeleton": str(skel_prim.GetPath()),
+                  **_read_gravity(stage, path)},
         )
     except ValueError as e:
         raise FileFormatError(f"{where}: {e}") from None

@@ -1,6 +1,6 @@
 """The walk's style knobs (generators/walk/style.py): at each end of each documented range every
-check holds, on the walk's own report and, on level ground on Earth, on the exported file read
-back as a file from elsewhere is (humanoid.survey);
+check holds, on the walk's own report and, on level ground, on the exported file read back as
+a file from elsewhere is (humanoid.survey, under the gravity the file says);
 each knob moves what it says it moves, measured on the exported file; the footprint file's gait
 block, the command line and the Python API give the same walk; and out of range is refused."""
 
@@ -34,6 +34,10 @@ WALKS = {
 ENDS = [(k, i) for k in FIELDS for i in (0, 1)]
 
 
+def read_clip_gravity(path):
+    return read_clip(path).skeleton.meta["gravity"]  # (the file says what gravity it was made under)
+
+
 def _exported(r, tmp_path, name):
     return read_clip(r.write(tmp_path / f"{name}.usda", skin=False))
 
@@ -45,9 +49,9 @@ def test_every_check_holds_at_each_end_of_each_range(walk, knob, end, tmp_path):
     r = humanoid.walk(**kw, **{knob: RANGES[knob][end]})
     rep = r.report()
     assert rep.passed, rep.failures
-    if walk in ("moon", "stairs"):  # (the survey of a foreign file assumes a flat floor and Earth: its
-        return                      # contacts are found by the speed of a sole point, 0.15 m/s)
-    sv = survey(_exported(r, tmp_path, walk))
+    if walk == "stairs":  # (the survey of a file from elsewhere assumes a flat floor)
+        return
+    sv = survey(_exported(r, tmp_path, walk), g=read_clip_gravity(tmp_path / f"{walk}.usda"))
     assert sv.report.passed, sv.report.failures
 
 
