@@ -155,9 +155,10 @@ def test_a_closed_hermite_loop_keeps_the_feet_apart():
 
 def test_the_swing_foot_s_planned_shadow_is_where_the_clip_puts_its_sole_sites():
     """``tracks.sole_shadow`` (what the swing bows keep clear) against the rig's own forward
-    kinematics of the written clip: exact over the stances, within a few millimetres in swing
-    (where the leg solve's ankle clamp may turn the foot a little off its track)."""
+    kinematics of the written clip: exact over the stances, within the bows' screen in swing
+    (where the leg solve's ankle clamp turns the foot off its track)."""
     import humanoid
+    from generators.walk.swing_paths import CLEARANCE, NEAR
     from generators.walk.tracks import sole_shadow
 
     r = humanoid.walk(path="arc:90,2")
@@ -171,7 +172,10 @@ def test_the_swing_foot_s_planned_shadow_is_where_the_clip_puts_its_sole_sites()
         which = [int(np.argmin(np.linalg.norm(sites[0] - v, axis=-1))) for v in planned[0]]
         gap = np.linalg.norm(sites[:, which] - planned, axis=-1)
         assert gap[~pose.in_swing].max() < 1e-6
-        assert gap[pose.in_swing].max() < 0.01
+        # (the steady swings' ankle is held near neutral by the clamp, which turns the hanging foot
+        # up to 2.7 cm off its track's outline: the bows' screen looks NEAR, 4 cm, around it, and a
+        # foot missed by the screen is still CLEARANCE clear)
+        assert gap[pose.in_swing].max() < NEAR - CLEARANCE
 
 
 def test_a_toe_off_foot_s_shadow_lies_behind_the_flat_foot_under_its_ankle():

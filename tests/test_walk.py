@@ -236,7 +236,7 @@ def test_foot_tracks_evaluate_as_their_numpy_definition(rig, case):
         assert np.array_equal(got.in_swing, want.in_swing) and np.any(got.in_swing) and not np.all(got.in_swing)
         assert np.array_equal(np.isnan(got.swing_phase), np.isnan(want.swing_phase))
         np.testing.assert_allclose(got.swing_phase[got.in_swing], want.swing_phase[got.in_swing], rtol=0, atol=1e-13)
-        for name in ("ankle_pos", "foot_rot", "toe_rot", "pitch"):
+        for name in ("ankle_pos", "foot_rot", "toe_rot", "pitch", "hang"):
             np.testing.assert_allclose(getattr(got, name), getattr(want, name), rtol=0, atol=1e-13, err_msg=f"{side} {name}")
         # planned contacts: the heel line from heel strike to heel off, the rest from foot flat
         # to toe off, the first stance from the start and the last to the end
@@ -409,7 +409,25 @@ def _foot_pose_by_definition(track, t):
     pos[st] = pivot_pose(tb["anchor"][ks], tb["heading"][ks], np.where(ho[:, None], m.mtp_off, m.heel_off), p, np.zeros_like(p))[0]
     pitch[st], heading[st], toe_pitch[st] = p, tb["heading"][ks], np.where(ho, 0.0, p)  # toes flat during heel off
     pos[in_swing], pitch[in_swing], heading[in_swing], toe_pitch[in_swing], phase[in_swing] = swing(k[in_swing], t[in_swing])
-    return FootPose(pos, quat.mul(_ry(heading), _rx(-pitch)), _rx(pitch - toe_pitch), pitch, in_swing, phase)
+    # over a level swing the foot hangs toe-down by the swing's hang × 20° × τ³(1 − τ)⁴ / its peak (at 3/7),
+    # and the toes are held up by 12° from 10 % to 35 % of it until 75 %, down by 97 % (smootherstep ramps)
+    ks = k[in_swing]
+    level = np.abs(tb["anchor"][ks + 1, 1] - tb["anchor"][ks, 1]) <= _STEP_UP
+    hang = np.zeros(T)
+    hang[in_swing] = np.where(level, track.hangs()[ks], 0.0)
+    tau = np.nan_to_num(phase)
+    peak = (3 / 7) ** 3 * (4 / 7) ** 4
+    down = hang * np.radians(20.0) * tau**3 * (1 - tau) ** 4 / peak
+
+    def ramp(x):
+        x = np.clip(x, 0, 1)
+        return 10 * x**3 - 15 * x**4 + 6 * x**5
+
+    lv = np.zeros(T, bool)
+    lv[in_swing] = level
+    pitch = pitch - down
+    toe_pitch = toe_pitch - down + np.where(lv, np.radians(12.0) * ramp((tau - 0.1) / 0.25) * (1 - ramp((tau - 0.75) / 0.22)), 0.0)
+    return FootPose(pos, quat.mul(_ry(heading), _rx(-pitch)), _rx(pitch - toe_pitch), pitch, in_swing, phase, hang)
 
 
 @pytest.mark.parametrize("dt, z_c, g", [(0.01, 0.9, 9.81), (0.01, 0.9, 1.62), (1 / 240, 0.8, 25.0), (1 / 24, 1.0, 1.0)])

@@ -10,8 +10,11 @@ Data flow (see ARCHITECTURE.md)::
                   the knees bent as planned: heel_rise.KneeTargets), and the trailing heels' rises
                   fitted to it (heel_rise.fit_rolls: the knee's flexion when the other foot strikes
                   and at toe off), in turn, twice
-               ─► legs by analytic IK on every frame (planted feet hold exactly; a swing ankle
-                  kept inside its limit), swing lifts tuned for knee flexion and toe clearance
+               ─► legs by analytic IK on every frame (planted feet hold exactly; a steady swing's
+                  ankle held near neutral under its hanging foot, the others inside their limit:
+                  _ankle_limit), swing lifts tuned for knee flexion and toe clearance (a swing
+                  whose hanging foot needs a knee beyond _HANG_KNEE swings as before, and the
+                  swings are kept clear of the planted foot again)
                ─► dynamics filter: the multi-body ZMP's error is fed back through preview
                   control into the pelvis path, and the legs are solved again (six passes or
                   more: generators.walk.dynamics_filter).
@@ -87,6 +90,9 @@ def _time_scale(g: float) -> float:
     return float(np.sqrt(_G_EARTH / g))
 _ANKLE_MARGIN = 1.0 * np.pi / 180.0  # the swing ankle stays this far inside its dorsiflexion limit
 _ANKLE_SOFT = 2.0 * np.pi / 180.0  # ... reaching it over this much (a C¹ bound)
+_SWING_ANKLE = 7.0 * np.pi / 180.0  # the most a steady swing's ankle dorsiflexes (normal: within ±10° of neutral) ...
+_SWING_ANKLE_BY = 0.3  # ... tightened from the joint's limit at toe off by this phase of the swing
+_HANG_KNEE = 68.0 * np.pi / 180.0  # a swing whose hanging foot would need a knee beyond this swings as before (the hard limit: 70)
 
 
 @dataclass(frozen=True)
@@ -415,7 +421,15 @@ def _walk(plan, skeleton: Skeleton, opts: WalkOptions, body: "_Body", rows: "_Ro
     cleared = clear_swings(tracks, poses, t, lambda side, frames: _solved_outline(body, legs, planned, side, frames))
     poses = {s: poses[s] if cleared[s] is tracks[s] else cleared[s].evaluate(t) for s in cleared}
     tracks = cleared
+    hangs = {s: tracks[s].hangs() for s in tracks}
     planned, (com, zmp), tracks, poses = build(root_xz, tracks, poses, tune=True)
+    if any(not np.array_equal(tracks[s].hangs(), hangs[s]) for s in tracks):
+        # swings that fell back to swinging as before (_tune_lift: their hanging foot needed too much
+        # knee) have another outline under the pelvis: they are kept clear of the planted foot again
+        cleared = clear_swings(tracks, poses, t, lambda side, frames: _solved_outline(body, legs, planned, side, frames))
+        if any(cleared[s] is not tracks[s] for s in cleared):
+            poses = {s: poses[s] if cleared[s] is tracks[s] else cleared[s].evaluate(t) for s in cleared}
+            planned, (com, zmp), tracks, poses = build(root_xz, cleared, poses, tune=True)
     # 2. dynamics filter: the multi-body ZMP's departure from the model's is fed back through the
     #    preview servo into the pelvis path (Kajita et al. 2003); the best pass is kept. Its
     #    pose is the clip: the sampled upper body, and the legs solved on every frame (the
@@ -793,17 +807,15 @@ def _tune_lift(body: _Body, tracks, poses, t, signals, root_xz, root_y, opts: Wa
 
     _, _, hip_off = _hip_offsets(body, signals)
     kernels = compiled.pick(_KERNELS, t.size)  # (per swing and candidate lift: the clip's tier)
-    new, new_poses = {}, {}
-    for side, tr in tracks.items():
+
+    def tune(side, tr, full):
+        """The side's track and pose with its swings' lifts tuned, and each swing's knee peak."""
         m = tr.model
         swings = tr.swing_intervals()
-        if not swings:
-            new[side], new_poses[side] = tr, poses[side]
-            continue
-        in_swing = poses[side].in_swing
+        in_swing = full.in_swing
         ts = t[in_swing]
         hip = (np.column_stack((root_xz[:, 0], root_y, root_xz[:, 1])) + hip_off[side])[in_swing]
-        _, pose = tr.relift(poses[side], t, 0.0)  # the swings without lift
+        _, pose = tr.relift(full, t, 0.0)  # the swings without lift
         pose = _frames(pose, in_swing)
         bumps = lift_bumps(np.nan_to_num(pose.swing_phase))  # (2, n): early, mid
         if ground.is_flat:  # the raised foot, pitched where its ankle would overbend: the soles move with both
@@ -840,7 +852,20 @@ def _tune_lift(body: _Body, tracks, poses, t, signals, root_xz, root_y, opts: Wa
         ok = clear >= need
         h_clear = np.where(ok.any(0) & ~ok[0], kernels.interp_columns(need, clear, earlies), np.where(ok.all(0), earlies[0], earlies[-1]))
         lifts[:, 0] = np.where(h_clear > h_knee, h_clear, h_knee)
-        new[side], new_poses[side] = tr.relift(poses[side], t, lifts)
+        knee = measure(lifts[None, :, 0], lifts[None, :, 1], (True, False, False, False))[0, :, 0]
+        return (*tr.relift(full, t, lifts), knee)
+
+    new, new_poses = {}, {}
+    for side, tr in tracks.items():
+        if not tr.swing_intervals():
+            new[side], new_poses[side] = tr, poses[side]
+            continue
+        new[side], new_poses[side], knee = tune(side, tr, poses[side])
+        hang = tr.hangs()
+        over = (knee > _HANG_KNEE) & (hang > 0.0)
+        if over.any():  # those swings' feet cannot hang from the shank within the knee's range: they swing as before
+            tr = tr.with_hang(np.where(over, 0.0, hang))
+            new[side], new_poses[side], _ = tune(side, tr, tr.evaluate(t))
     return new, new_poses
 
 
@@ -874,16 +899,22 @@ def _ankle_clamp(body: _Body, side: str, pose, ground):
 
 
 def _ankle_limit(body: _Body, side: str, pose):
-    """Per frame, how much of the swing ankle's limit applies (0 while planted), and the limit."""
+    """Per frame, how much of the swing ankle's bound applies (0 while planted), and the bound
+    ``(T,)``: the joint's limit (less ``_ANKLE_MARGIN``), tightened over the first
+    ``_SWING_ANKLE_BY`` of a swing to ``_SWING_ANKLE`` of dorsiflexion by as much as the swing's
+    foot follows its shank (``FootPose.hang``: the steady swings; :mod:`generators.walk.tracks`)."""
     tau = np.nan_to_num(pose.swing_phase)
     ramp = np.clip(np.minimum(tau, 1.0 - tau) / 0.15, 0.0, 1.0)
     weight = np.where(pose.in_swing, ramp * ramp * (3 - 2 * ramp), 0.0)
-    return weight, float(body.skel.limits[body.feet[side].ankle, 0, 0]) + _ANKLE_MARGIN
+    limit = float(body.skel.limits[body.feet[side].ankle, 0, 0]) + _ANKLE_MARGIN
+    hang = np.zeros(tau.size) if pose.hang is None else np.asarray(pose.hang, dtype=np.float64)
+    u = np.clip(tau / _SWING_ANKLE_BY, 0.0, 1.0)
+    return weight, limit + hang * (max(-_SWING_ANKLE, limit) - limit) * (u * u * (3 - 2 * u))
 
 
 def _frames(pose, sel):
     """A foot pose at some of its frames."""
-    return replace(pose, **{f.name: getattr(pose, f.name)[sel] for f in fields(pose)})
+    return replace(pose, **{f.name: getattr(pose, f.name)[sel] for f in fields(pose) if getattr(pose, f.name) is not None})
 
 
 def _sole_clearance(body: _Body, side: str, pose, ground, *, heel: bool) -> np.ndarray:

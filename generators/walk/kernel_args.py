@@ -34,8 +34,8 @@ def leg_chain_args(T: int, slots, centres, solved, seg, col: int, clamp):
     slots, which, solved : ndarray of int64, ``(n,)``, ``(m,)``, ``(4,)``
         Parent slots, the slots whose segment centres are wanted (all ``n`` by default), and
         the slots of hip, knee, ankle and toes.
-    weight, lo_x, scale : ndarray ``(T,)``, float, float
-        The ankle clamp (a zero weight, i.e. none, without ``clamp``).
+    weight, lo_x, scale : ndarray ``(T,)``, ndarray ``(T,)``, float
+        The ankle clamp (a zero weight, i.e. none, without ``clamp``); its bound per frame.
     """
     slots = np.ascontiguousarray(slots, dtype=np.int64)
     n = slots.size
@@ -44,8 +44,16 @@ def leg_chain_args(T: int, slots, centres, solved, seg, col: int, clamp):
     if (np.any(slots >= np.arange(n)) or seg.shape[0] != T or not (0 <= col and col + m <= seg.shape[1]) or not seg.flags.c_contiguous
             or (m and (which.min() < 0 or which.max() >= n))):
         raise ValueError("leg_chain: parents must come first, centres among the n slots, and seg a C-contiguous (T, K >= col + m, 3) array")
-    weight, lo_x, scale = (np.zeros(T), 0.0, 1.0) if clamp is None else (f64(clamp[0]), float(clamp[1]), float(clamp[2]))
+    weight, lo_x, scale = (np.zeros(T), np.zeros(T), 1.0) if clamp is None else (f64(clamp[0]), bound_args(T, clamp[1]), float(clamp[2]))
     return slots, which, np.ascontiguousarray(solved, dtype=np.int64), weight, lo_x, scale
+
+
+def bound_args(n: int, lo_x) -> np.ndarray:
+    """The ankle clamp's bound ``lo_x``, one per frame or one for all: ``(n,)`` float64."""
+    lo = np.asarray(lo_x, dtype=np.float64)
+    if lo.ndim > 1 or (lo.ndim == 1 and lo.size != n):
+        raise ValueError(f"the ankle clamp's bound must be a number or one per frame ({n}), got shape {lo.shape}")
+    return np.ascontiguousarray(np.broadcast_to(lo, (n,)))
 
 
 def swing_args(n: int, ground, swing, n_swings: int, need):

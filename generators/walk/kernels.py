@@ -18,7 +18,7 @@ from humanoid.kernels import CHUNK, as_f64, chunk, inline, jit, par, touched
 from humanoid.kernels.fk import chain_frame
 from humanoid.kernels.quat import qmul, rotate
 
-from .kernel_args import KERNELS, as_i64, curve_args, interp_args, leg_chain_args, reach_args, roll_shape_args, swing_args, track_args
+from .kernel_args import KERNELS, as_i64, bound_args, curve_args, interp_args, leg_chain_args, reach_args, roll_shape_args, swing_args, track_args
 from .kernels_numpy import gaussian_weights  # (plain numpy already: one definition serves both tiers)
 
 __all__ = list(KERNELS)
@@ -104,7 +104,7 @@ def _leg_frame(pelvis_rot, pelvis_pos, hip_off, a, b, lo, hi, ankle_pos, foot_ro
     fw, fx, fy, fz = foot_rot[f, 0], foot_rot[f, 1], foot_rot[f, 2], foot_rot[f, 3]
     (tw, tx, ty, tz), (sw, sx, sy, sz) = _leg_frames(hx, hy, hz, ax_, ay_, az_, fw, fx, fy, fz, a, b, lo, hi)
     if weight[f] > 0.0:
-        changed, (fw, fx, fy, fz) = _pitch_clamp(sw, sx, sy, sz, fw, fx, fy, fz, weight[f], lo_x, scale)
+        changed, (fw, fx, fy, fz) = _pitch_clamp(sw, sx, sy, sz, fw, fx, fy, fz, weight[f], lo_x[f], scale)
         if changed:  # the leg again for the pitched foot (unchanged feet keep the frames just solved)
             (tw, tx, ty, tz), (sw, sx, sy, sz) = _leg_frames(hx, hy, hz, ax_, ay_, az_, fw, fx, fy, fz, a, b, lo, hi)
     return (
@@ -154,7 +154,7 @@ def _clamp_feet(hip, a, b, max_reach, ankle, foot_rot, weight, lo_x, scale, out)
     for f in nb.prange(hip.shape[0]):
         out[f, 0], out[f, 1], out[f, 2], out[f, 3] = _clamp_foot(
             hip[f, 0], hip[f, 1], hip[f, 2], ankle[f, 0], ankle[f, 1], ankle[f, 2],
-            foot_rot[f, 0], foot_rot[f, 1], foot_rot[f, 2], foot_rot[f, 3], weight[f], lo_x, scale, a, b, lo, hi)
+            foot_rot[f, 0], foot_rot[f, 1], foot_rot[f, 2], foot_rot[f, 3], weight[f], lo_x[f], scale, a, b, lo, hi)
 
 
 @par
@@ -184,7 +184,7 @@ def _swing_measures(hip, a, b, max_reach, ankle, shift, foot_rot, toe_rot, weigh
             if flat:
                 qw, qx, qy, qz = _clamp_foot(hip[f, 0], hip[f, 1], hip[f, 2], ax_, ay_, az_,
                                              foot_rot[f, 0], foot_rot[f, 1], foot_rot[f, 2], foot_rot[f, 3],
-                                             weight[f], lo_x, scale, a, b, lo, hi)
+                                             weight[f], lo_x[f], scale, a, b, lo, hi)
                 heel = np.inf
                 for k in range(heel_pts.shape[0]):
                     _, py, _ = rotate(qw, qx, qy, qz, heel_pts[k, 0], heel_pts[k, 1], heel_pts[k, 2])
@@ -207,7 +207,7 @@ def _swing_measures(hip, a, b, max_reach, ankle, shift, foot_rot, toe_rot, weigh
                 out[h, s, 3] = min(out[h, s, 3], heel)
 
 
-def swing_measures(hip, thigh: float, shank: float, ankle, shift, foot_rot, toe_rot, weight, lo_x: float, scale: float,
+def swing_measures(hip, thigh: float, shank: float, ankle, shift, foot_rot, toe_rot, weight, lo_x, scale: float,
                    mtp_from_ankle, heel_points, fore_points, ground, swing, n_swings: int, windows, *, max_reach: float = 0.9995,
                    need=(True, True, True, True)):
     """For candidate ankle lifts ``shift (H, n)`` over ``n`` swing frames (of swings
@@ -226,7 +226,7 @@ def swing_measures(hip, thigh: float, shank: float, ankle, shift, foot_rot, toe_
     flat, low0, heel0, swing, need = swing_args(np.shape(hip)[0], ground, swing, n_swings, need)
     out = np.empty((np.shape(shift)[0], int(n_swings), 4))
     _swing_measures(as_f64(hip), float(thigh), float(shank), float(max_reach), as_f64(ankle), as_f64(shift), as_f64(foot_rot),
-                    as_f64(toe_rot), as_f64(weight), float(lo_x), float(scale), as_f64(mtp_from_ankle), as_f64(heel_points),
+                    as_f64(toe_rot), as_f64(weight), bound_args(np.shape(hip)[0], lo_x), float(scale), as_f64(mtp_from_ankle), as_f64(heel_points),
                     as_f64(fore_points), float(ground) if flat else 0.0, flat, low0, heel0,
                     np.ascontiguousarray(windows, dtype=np.bool_), swing, need, out)
     return out
@@ -247,9 +247,9 @@ def interp_columns(x: float, xp, fp) -> np.ndarray:
     return out
 
 
-def clamp_feet(hip, thigh: float, shank: float, ankle, foot_rot, weight, lo_x: float, scale: float, *, max_reach: float = 0.9995):
+def clamp_feet(hip, thigh: float, shank: float, ankle, foot_rot, weight, lo_x, scale: float, *, max_reach: float = 0.9995):
     """Foot rotations ``(T, 4)`` whose ankle (the leg solved as in :func:`leg_chain` from hips
-    at ``hip (T, 3)`` to ``ankle (T, 3)``) bends no further than ``lo_x`` about its hinge:
+    at ``hip (T, 3)`` to ``ankle (T, 3)``) bends no further than ``lo_x`` (one bound, or one per frame) about its hinge:
     the ankle's rotation vector keeps its other components and its x one is raised to a
     C¹ lower bound (``x`` itself above ``lo_x + scale``, ``lo_x`` below ``lo_x − scale``,
     ``lo_x + (x − lo_x + scale)² / 4 scale`` between), blended in by ``weight (T,)``
@@ -258,7 +258,7 @@ def clamp_feet(hip, thigh: float, shank: float, ankle, foot_rot, weight, lo_x: f
     plane may turn a little (the pole is the foot's levelled forward)."""
     out = np.empty((np.shape(hip)[0], 4))
     _clamp_feet(as_f64(hip), float(thigh), float(shank), float(max_reach), as_f64(ankle), as_f64(foot_rot), as_f64(weight),
-                float(lo_x), float(scale), out)
+                bound_args(np.shape(hip)[0], lo_x), float(scale), out)
     return out
 
 

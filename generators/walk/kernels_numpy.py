@@ -25,7 +25,7 @@ from humanoid.ik import reach_height
 from humanoid.kernels_numpy.fk import fk_subtree, points
 from humanoid.kernels_numpy.quat import qmul, rotate
 
-from .kernel_args import KERNELS, as_i64, curve_args, f64, interp_args, leg_chain_args, reach_args, roll_shape_args, swing_args, track_args
+from .kernel_args import KERNELS, as_i64, bound_args, curve_args, f64, interp_args, leg_chain_args, reach_args, roll_shape_args, swing_args, track_args
 
 __all__ = list(KERNELS)
 
@@ -119,7 +119,7 @@ def _leg_frames(h, ank, foot, a: float, b: float, lo: float, hi: float):
     return _frame_y_x(h - knee, hinge), _frame_y_x(knee - ank, hinge)
 
 
-def _pitch_clamp(shank, foot, w, lo_x: float, scale: float):
+def _pitch_clamp(shank, foot, w, lo_x, scale: float):
     """Where, and to what, the ankle clamp pitches the feet ``foot (..., 4)`` under shanks at
     ``shank (..., 4)`` with weights ``w (...)`` (the kernel's ``_pitch_clamp``): the mask
     ``(...)`` and the feet ``(..., 4)``, those not pitched as given."""
@@ -141,7 +141,7 @@ def _pitch_clamp(shank, foot, w, lo_x: float, scale: float):
     return changed, np.where(changed[..., None], pitched, foot)
 
 
-def _clamp_foot(h, ank, foot, w, lo_x: float, scale: float, a: float, b: float, lo: float, hi: float):
+def _clamp_foot(h, ank, foot, w, lo_x, scale: float, a: float, b: float, lo: float, hi: float):
     """:func:`clamp_feet` on ``(...)`` arrays (broadcast): the feet ``(..., 4)``."""
     _, shank = _leg_frames(h, ank, foot, a, b, lo, hi)
     changed, pitched = _pitch_clamp(shank, foot, w, lo_x, scale)
@@ -196,7 +196,7 @@ def leg_chain(pelvis_rot, pelvis_pos, hip_offset, thigh: float, shank: float, an
     th, sh = _leg_frames(hip, ankle, foot, a, b, lo, hi)
     on = np.flatnonzero(weight > 0.0)
     if on.size:  # the feet the clamp pitches, and their legs solved again (the others keep theirs)
-        changed, pitched = _pitch_clamp(sh[on], foot[on], weight[on], lo_x, scale)
+        changed, pitched = _pitch_clamp(sh[on], foot[on], weight[on], lo_x[on], scale)
         redo = on[changed]
         if redo.size:
             foot = foot.copy()
@@ -213,7 +213,7 @@ def leg_chain(pelvis_rot, pelvis_pos, hip_offset, thigh: float, shank: float, an
     return rots
 
 
-def clamp_feet(hip, thigh: float, shank: float, ankle, foot_rot, weight, lo_x: float, scale: float, *,
+def clamp_feet(hip, thigh: float, shank: float, ankle, foot_rot, weight, lo_x, scale: float, *,
                max_reach: float = 0.9995) -> np.ndarray:
     """Foot rotations whose ankle bends no further than ``lo_x`` about its hinge (a C¹ bound
     blended in by ``weight``; see :func:`generators.walk.kernels.clamp_feet`).
@@ -225,8 +225,10 @@ def clamp_feet(hip, thigh: float, shank: float, ankle, foot_rot, weight, lo_x: f
     foot_rot : ndarray, shape (T, 4)
     weight : ndarray, shape (T,)
         0: the foot as given.
-    lo_x, scale : float
-        The bound on the ankle's rotation vector's x component and the width of its soft part.
+    lo_x : float or ndarray, shape (T,)
+        The bound on the ankle's rotation vector's x component, for all frames or per frame.
+    scale : float
+        The width of the bound's soft part.
 
     Returns
     -------
@@ -234,7 +236,8 @@ def clamp_feet(hip, thigh: float, shank: float, ankle, foot_rot, weight, lo_x: f
         The feet, those left alone bit for bit.
     """
     a, b = float(thigh), float(shank)
-    return _clamp_foot(f64(hip), f64(ankle), f64(foot_rot), f64(weight), float(lo_x), float(scale), a, b, *_reach(a, b, float(max_reach)))
+    return _clamp_foot(f64(hip), f64(ankle), f64(foot_rot), f64(weight), bound_args(np.shape(hip)[0], lo_x), float(scale), a, b,
+                       *_reach(a, b, float(max_reach)))
 
 
 def _per_swing(out, swing, values, ufunc) -> None:
@@ -243,7 +246,7 @@ def _per_swing(out, swing, values, ufunc) -> None:
         ufunc.at(out, (np.arange(out.shape[0])[:, None], swing[None, :]), values)
 
 
-def swing_measures(hip, thigh: float, shank: float, ankle, shift, foot_rot, toe_rot, weight, lo_x: float, scale: float,
+def swing_measures(hip, thigh: float, shank: float, ankle, shift, foot_rot, toe_rot, weight, lo_x, scale: float,
                    mtp_from_ankle, heel_points, fore_points, ground, swing, n_swings: int, windows, *, max_reach: float = 0.9995,
                    need=(True, True, True, True)) -> np.ndarray:
     """Per candidate lift and swing: the peak knee flexion and the lowest forefoot and heel
@@ -257,7 +260,7 @@ def swing_measures(hip, thigh: float, shank: float, ankle, shift, foot_rot, toe_
         Candidate ankle lifts.
     foot_rot, toe_rot : ndarray, shape (n, 4)
     weight : ndarray, shape (n,)
-        The ankle clamp's weight (flat ground), with ``lo_x``, ``scale``.
+        The ankle clamp's weight (flat ground), with ``lo_x`` (one bound, or ``(n,)``), ``scale``.
     mtp_from_ankle : ndarray, shape (3,)
     heel_points, fore_points : ndarray, shape (k, 3)
         Sole points from the ankle and from the ball joint.
@@ -297,7 +300,7 @@ def swing_measures(hip, thigh: float, shank: float, ankle, shift, foot_rot, toe_
         raised = np.broadcast_to(ankle[sel], lift.shape + (3,)).copy()
         raised[..., 1] += lift
         ay = raised[..., 1]
-        q = _clamp_foot(hip[sel], raised, f64(foot_rot)[sel], f64(weight)[sel], float(lo_x), float(scale), a, b,
+        q = _clamp_foot(hip[sel], raised, f64(foot_rot)[sel], f64(weight)[sel], bound_args(hip.shape[0], lo_x)[sel], float(scale), a, b,
                         *_reach(a, b, float(max_reach)))
         gy = float(ground)
         heel = np.min(ay[..., None] + rotate(q[..., None, :], f64(heel_points))[..., 1], axis=-1, initial=np.inf) - gy

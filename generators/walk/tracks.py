@@ -24,7 +24,12 @@ one (peak at 30 % of the swing: the heel rises behind the body as the knee
 flexes) and a mid-swing one (peak at 5/9: how low the foot passes under the
 body). The foot's pitch passes through level at mid-swing; leaving the
 roll still turning heel-up, it comes to rest ``_TOE_ROOM`` inside the toes'
-range rather than overshoot it (the toes, still flat, bend with it). The two heights,
+range rather than overshoot it (the toes, still flat, bend with it). Over a level swing
+the foot then hangs toe-down behind that path, by ``_SWING_PITCH`` at most (a τ³(1 − τ)⁴
+bump: zero value, slope and curvature at both ends, its peak at 3/7 of the swing), as a
+foot does that follows its shank (the swing ankle near neutral; levelled at mid-swing, the
+foot dorsiflexed the ankle by 27°, against its 30° limit, where people hold it within ±10°),
+and the toes are held up by ``_SWING_TOES`` (CMU 07_01: 11–16° through the swing). The two heights,
 ``lift[k] = (early, mid)`` (metres, either sign), are chosen per swing by the
 walking generator for the peak knee flexion and the toe clearance.
 
@@ -49,10 +54,19 @@ FOOT_FLAT_AT = 0.08 / 0.60  # of the stance
 #: it comes to rest this far inside the toes' range (their joint bends with it)
 _TOE_ROOM = math.radians(2.0)
 _STEP_UP = 0.02  # metres: a height change above this is a stair, not uneven ground
+_SWING_PITCH = math.radians(20.0)  # a level swing's foot hangs toe-down by this much more, at most (module docstring) ...
+_SWING_PITCH_BUMP = (3, 4)  # ... as τ^3 (1 − τ)^4, its peak at 3/7 of the swing
+_SWING_TOES = math.radians(12.0)  # the toes held up through a level swing (from 10 % to 35 % of it, down by 97 %)
 HEEL_OFF_AT = 0.40 / 0.60
 # Lift bumps τᵃ(1−τ)ᵇ, normalised to peak at 1, with zero height, slope and curvature at both ends:
 # the early one peaks at τ = 0.3, the mid-swing one at τ = 5/9 (the foot track's kernel takes these exponents).
 _BUMPS = ((3, 7), (5, 4))
+
+
+def _smooth5(x):
+    """``10 x³ − 15 x⁴ + 6 x⁵`` of ``x`` clipped to [0, 1]: 0 to 1 with zero slope and curvature at both ends."""
+    x = np.clip(x, 0.0, 1.0)
+    return x * x * x * (10.0 - 15.0 * x + 6.0 * x * x)
 
 
 def _bump(tau, a: int, b: int):
@@ -223,6 +237,8 @@ class FootPose:
     pitch: np.ndarray  # (T,) toe-up pitch of the rear foot, radians
     in_swing: np.ndarray  # (T,) bool
     swing_phase: np.ndarray  # (T,) 0..1 within the swing, NaN outside
+    #: (T,) how much the swinging foot follows its shank (``FootTrack.hang``; 0 in stance), or None
+    hang: np.ndarray | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -237,6 +253,10 @@ class FootTrack:
     #: (n_stances - 1, 2) or None: each swing's sideways bow (x, z), metres, at mid-swing; the
     #: ankle is moved by ``lateral[k] · side_bump(τ)`` (:mod:`generators.walk.swing_paths`)
     lateral: np.ndarray | None = None
+    #: (n_stances - 1,) or None: how much each swing's foot hangs toe-down and follows its shank
+    #: (0–1; the generator bounds that swing's ankle near neutral by as much): by default 1 but
+    #: for the first and last swings (:meth:`hangs`), and only over level ground
+    hang: np.ndarray | None = None
 
     @classmethod
     def build(cls, model: FootModel, footprints, start: float, end: float, *, lift=(0.0, 0.0), stride=None, **kw) -> "FootTrack":
@@ -285,6 +305,18 @@ class FootTrack:
         lifts = np.broadcast_to(np.asarray(lift, float), (max(len(stances) - 1, 0), 2)).copy()
         return cls(model, tuple(stances), lifts, **kw)
 
+    def hangs(self) -> np.ndarray:
+        """Each swing's :attr:`hang`: by default 1, and 0 for the first and the last (which leave
+        a standing foot and set it down beside the other, nearly flat: held to a neutral ankle,
+        the first swing's knee rose to 117°)."""
+        n = max(len(self.stances) - 1, 0)
+        if self.hang is not None:
+            return np.asarray(self.hang, dtype=np.float64)
+        return np.ones(n)
+
+    def with_hang(self, hang) -> "FootTrack":
+        return replace(self, hang=np.broadcast_to(np.asarray(hang, float), (max(len(self.stances) - 1, 0),)).copy())
+
     def with_lift(self, lift) -> "FootTrack":
         return replace(self, lift=np.broadcast_to(np.asarray(lift, float), self.lift.shape).copy())
 
@@ -330,13 +362,23 @@ class FootTrack:
             tb["roll_out"], self.lift, _BUMP_SCALE, _BUMPS, m.ankle_off, m.heel_off, m.mtp_off, self.heel_strike_pitch,
             self.toe_off_pitch, _STEP_UP, roll_shape=tb["roll_shape"], lowest_pitch=_TOE_ROOM - m.toe_dorsiflexion,
         )
+        hang = np.zeros(t.size)
+        if in_swing.any():  # a level swing's foot hanging toe-down, its toes held up (module docstring)
+            sw = np.flatnonzero(in_swing)
+            k = np.searchsorted(tb["on"], t[sw], side="right") - 1
+            level = np.abs(tb["anchor"][k + 1, 1] - tb["anchor"][k, 1]) <= _STEP_UP
+            sw, k, tau = sw[level], k[level], phase[sw[level]]
+            hang[sw] = self.hangs()[k]
+            down = hang[sw] * _SWING_PITCH * _bump(tau, *_SWING_PITCH_BUMP)
+            pitch[sw] -= down
+            toe_pitch[sw] += _SWING_TOES * _smooth5((tau - 0.1) / 0.25) * (1.0 - _smooth5((tau - 0.75) / 0.22)) - down
         if self.lateral is not None:  # the swings' sideways bows (zero value, slope and curvature at both ends)
             sw = in_swing
             k = np.searchsorted(tb["on"], t[sw], side="right") - 1
             pos[np.ix_(sw, [0, 2])] += self.lateral[k] * side_bump(phase[sw])[:, None]
         foot_rot = quat.mul(_ry(heading), _rx(-pitch))
         toe_rot = _rx(pitch - toe_pitch)  # local rotation of the toe joint relative to the rear foot
-        return FootPose(pos, foot_rot, toe_rot, pitch, in_swing, phase)
+        return FootPose(pos, foot_rot, toe_rot, pitch, in_swing, phase, hang)
 
     # ------------------------------------------------------------------ contacts
     def contact(self, t) -> dict[str, np.ndarray]:
