@@ -158,7 +158,7 @@ def test_the_swing_foot_s_planned_shadow_is_where_the_clip_puts_its_sole_sites()
     kinematics of the written clip: exact over the stances, within the bows' screen in swing
     (where the leg solve's ankle clamp turns the foot off its track)."""
     import humanoid
-    from generators.walk.swing_paths import CLEARANCE, NEAR
+    from generators.walk.swing_paths import NEAR
     from generators.walk.tracks import sole_shadow
 
     r = humanoid.walk(path="arc:90,2")
@@ -170,12 +170,17 @@ def test_the_swing_foot_s_planned_shadow_is_where_the_clip_puts_its_sole_sites()
         sites = r.posed.sites(names)[..., [0, 2]]  # (T, S, 2)
         # each outline vertex is one of the foot's sole sites: the nearest at the first frame
         which = [int(np.argmin(np.linalg.norm(sites[0] - v, axis=-1))) for v in planned[0]]
-        gap = np.linalg.norm(sites[:, which] - planned, axis=-1)
+        d = sites[:, which] - planned
+        gap = np.linalg.norm(d, axis=-1)
         assert gap[~pose.in_swing].max() < 1e-6
-        # (the steady swings' ankle is held near neutral by the clamp, which turns the hanging foot
-        # up to 2.7 cm off its track's outline: the bows' screen looks NEAR, 4 cm, around it, and a
-        # foot missed by the screen is still CLEARANCE clear)
-        assert gap[pose.in_swing].max() < NEAR - CLEARANCE
+        # (the steady swings' ankle is held near neutral by the clamp, which pitches the hanging
+        # foot further down than its track: that moves its outline along the foot, up to 2.8 cm,
+        # and hardly across it, where the swing passes the planted foot)
+        fwd = quat.rotate(pose.foot_rot, np.array([0.0, 0.0, 1.0]))[:, [0, 2]]
+        fwd /= np.linalg.norm(fwd, axis=-1, keepdims=True)
+        across = np.abs(d[..., 0] * fwd[:, None, 1] - d[..., 1] * fwd[:, None, 0])
+        assert across[pose.in_swing].max() < 0.006
+        assert gap[pose.in_swing].max() < NEAR
 
 
 def test_a_toe_off_foot_s_shadow_lies_behind_the_flat_foot_under_its_ankle():

@@ -418,7 +418,7 @@ def _walk(plan, skeleton: Skeleton, opts: WalkOptions, body: "_Body", rows: "_Ro
     for _ in range(2):  # the heels rise as the planned body needs (heel_rise.py; the pelvis follows them)
         _, tracks, poses = height(root_xz, tracks, poses, roll=True)
     planned, _, tracks, poses = build(root_xz, tracks, poses)
-    cleared = clear_swings(tracks, poses, t, lambda side, frames: _solved_outline(body, legs, planned, side, frames))
+    cleared = clear_swings(tracks, poses, t, _outlines(body, legs, planned, poses))
     poses = {s: poses[s] if cleared[s] is tracks[s] else cleared[s].evaluate(t) for s in cleared}
     tracks = cleared
     hangs = {s: tracks[s].hangs() for s in tracks}
@@ -426,7 +426,7 @@ def _walk(plan, skeleton: Skeleton, opts: WalkOptions, body: "_Body", rows: "_Ro
     if any(not np.array_equal(tracks[s].hangs(), hangs[s]) for s in tracks):
         # swings that fell back to swinging as before (_tune_lift: their hanging foot needed too much
         # knee) have another outline under the pelvis: they are kept clear of the planted foot again
-        cleared = clear_swings(tracks, poses, t, lambda side, frames: _solved_outline(body, legs, planned, side, frames))
+        cleared = clear_swings(tracks, poses, t, _outlines(body, legs, planned, poses))
         if any(cleared[s] is not tracks[s] for s in cleared):
             poses = {s: poses[s] if cleared[s] is tracks[s] else cleared[s].evaluate(t) for s in cleared}
             planned, (com, zmp), tracks, poses = build(root_xz, cleared, poses, tune=True)
@@ -867,6 +867,24 @@ def _tune_lift(body: _Body, tracks, poses, t, signals, root_xz, root_y, opts: Wa
             tr = tr.with_hang(np.where(over, 0.0, hang))
             new[side], new_poses[side], _ = tune(side, tr, tr.evaluate(t))
     return new, new_poses
+
+
+def _outlines(body: _Body, legs, planned, poses):
+    """``solved(side, frames)`` for :func:`generators.walk.swing_paths.clear_swings`: the swinging
+    foot's outline as a pass's body places it, posed once per side over all its swing frames (a
+    clip posed per swing cost 2 ms a swing)."""
+    done = {}
+
+    def solved(side: str, frames) -> np.ndarray:
+        if side not in done:
+            every = np.flatnonzero(poses[side].in_swing)
+            at = np.full(poses[side].in_swing.size, -1)
+            at[every] = np.arange(every.size)
+            done[side] = (at, _solved_outline(body, legs, planned, side, every))
+        at, outline = done[side]
+        return outline[at[frames]]
+
+    return solved
 
 
 def _solved_outline(body: _Body, legs, planned, side: str, frames) -> np.ndarray:

@@ -48,9 +48,10 @@ __all__ = ["CLEARANCE", "NEAR", "clear_swings", "turn_bows"]
 #: m: the least horizontal gap kept between the swinging and the planted sole outlines
 CLEARANCE = 0.01
 #: m: swings whose track outline stays this far from the planted foot are not measured further
-#: (the solved foot lies up to 2.7 cm off its track's outline: the ankle clamp holds a steady
-#: swing's ankle near neutral, tracks.py; NEAR less that leaves the clearance)
-NEAR = 0.04
+#: (the solved foot lies within 5 mm of its track's outline across its heading, and up to 2.8 cm
+#: along it: the leg solve's ankle clamp pitches a steady swing's hanging foot further down, which
+#: moves its outline along the foot only)
+NEAR = 0.03
 _PHASES = np.linspace(0.05, 0.95, 19)  # where a swing's track is tested for nearness
 _QUARTER = float(side_bump(0.25))  # the bow's shape a quarter into the swing
 _MAX_BOW = 0.5  # m: the most a swing is bowed to keep clear (then it goes as close as it can)
