@@ -645,7 +645,14 @@ def test_compiled_squad_table_equals_the_numpy_one(seed, pattern, n_keys):
     got = kinterp.squad_table(kt, c, interp._INNER_LIMIT)
     want = interp._squad_table_np(kt, c)
     assert got.shape == want.shape == (18, n_keys - 1, 3)
-    assert np.allclose(got, want, rtol=0.0, atol=1e-12), float(np.max(np.abs(got - want)))
+    # rows: θ/2 of the two geodesics, their bases, base·(0, n). The axis n = v/|v| of a quotient
+    # near −1 (θ near π, |v| = sin θ) turns the rounding of v (a few ulp: np.tan and libm's tan
+    # differ by one on 0.5 % of arguments) into ~ε/sin θ of n, as any two correct implementations
+    # would (a quotient 1.1e-9 from −1 gave 4.3e-8); elsewhere the two agree to 1e-12
+    tol = np.full(want.shape, 1e-12)
+    for k in range(2):
+        tol[10 + 4 * k : 14 + 4 * k] += 4.0 * np.finfo(float).eps / np.maximum(np.abs(np.sin(2.0 * want[k])), 1e-300)
+    assert np.all(np.abs(got - want) <= tol), float(np.max(np.abs(got - want) - tol))
 
 
 @settings(max_examples=80, deadline=None)
