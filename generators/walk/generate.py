@@ -802,6 +802,11 @@ def _tune_lift(body: _Body, tracks, poses, t, signals, root_xz, root_y, opts: Wa
     passes will pitch it (:func:`_ankle_clamp`).
     A few heights are tried for all swings of a foot at once and interpolated (the
     clearance is piecewise linear and the knee peak monotonic in them).
+
+    A swing whose foot hangs from its shank (``FootTrack.hang``: the ankle held near neutral, the
+    toes lower than under a levelled foot) and whose tuned knee then peaks beyond ``_HANG_KNEE``
+    is made to swing as before (hang 0: the foot levelled, the ankle bounded by its limit) and
+    tuned again: the first swing from a standing start, most swings of a long double support.
     """
     from .tracks import lift_bumps
 

@@ -254,8 +254,9 @@ class FootTrack:
     #: ankle is moved by ``lateral[k] · side_bump(τ)`` (:mod:`generators.walk.swing_paths`)
     lateral: np.ndarray | None = None
     #: (n_stances - 1,) or None: how much each swing's foot hangs toe-down and follows its shank
-    #: (0–1; the generator bounds that swing's ankle near neutral by as much): by default 1 but
-    #: for the first and last swings (:meth:`hangs`), and only over level ground
+    #: (0–1, only over level ground; the generator bounds that swing's ankle near neutral by as
+    #: much): 1 for every swing by default (:meth:`hangs`), 0 where the generator finds the knee
+    #: such a swing needs beyond its range
     hang: np.ndarray | None = None
 
     @classmethod
@@ -306,9 +307,9 @@ class FootTrack:
         return cls(model, tuple(stances), lifts, **kw)
 
     def hangs(self) -> np.ndarray:
-        """Each swing's :attr:`hang`: by default 1, and 0 for the first and the last (which leave
-        a standing foot and set it down beside the other, nearly flat: held to a neutral ankle,
-        the first swing's knee rose to 117°)."""
+        """Each swing's :attr:`hang`, 1 by default (the walking generator sets 0 for the swings whose
+        hanging foot would need a knee beyond ``generate._HANG_KNEE``: e.g. the first, which leaves
+        a standing foot nearly flat: held to a neutral ankle, its knee rose to 117°)."""
         n = max(len(self.stances) - 1, 0)
         if self.hang is not None:
             return np.asarray(self.hang, dtype=np.float64)
