@@ -171,7 +171,11 @@ __all__ = [
     "min_swing_time",
     "load_footprints",
     "load_gait",
+    "load_style",
+    "STYLE_FIELDS",
+    "STYLE_ANGLES",
     "save_footprints",
+    "running_max",
     "MAX_STEP",
     "MAX_STRIDE",
     "MAX_LATERAL",
@@ -1137,7 +1141,7 @@ def _join(pieces):
 
 
 # ====================================================================== planner
-def _running_max(x: np.ndarray, size: int) -> np.ndarray:
+def running_max(x: np.ndarray, size: int) -> np.ndarray:
     """The maximum of ``x`` over a centred window of ``size`` (odd) samples, the ends held
     (scipy's ``maximum_filter1d(x, size, mode="nearest")``), in O(n) by van Herk's blocks: the
     window starting at ``i`` is the suffix maximum of its first block and the prefix maximum
@@ -1271,7 +1275,7 @@ def plan_path(
                 f"than the planner's minimum {tightest:.3f} m ({MIN_TURN_RADIUS:g} × leg length)"
             )
         window = 2 * int(math.ceil(_MAX_STRETCH * ell / (s[1] - s[0]))) + 1
-        local = _local_step(_running_max(curvature, window), params, leg)
+        local = _local_step(running_max(curvature, window), params, leg)
     else:
         local = np.full(n_grid, ell)
 

@@ -873,9 +873,9 @@ def test_planned_paths_are_always_valid(data):
 def test_running_max_is_scipy_s_maximum_filter():
     from scipy.ndimage import maximum_filter1d
 
-    from generators.footsteps import _running_max
+    from generators.footsteps import running_max
 
     rng = np.random.default_rng(3)
     for n, size in ((1, 1), (1, 5), (10, 3), (100, 7), (5000, 901), (7, 21), (50, 49)):
         x = rng.normal(size=n)
-        np.testing.assert_array_equal(_running_max(x, size), maximum_filter1d(x, size=size, mode="nearest"))
+        np.testing.assert_array_equal(running_max(x, size), maximum_filter1d(x, size=size, mode="nearest"))

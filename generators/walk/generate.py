@@ -418,18 +418,22 @@ def _walk(plan, skeleton: Skeleton, opts: WalkOptions, body: "_Body", rows: "_Ro
     for _ in range(2):  # the heels rise as the planned body needs (heel_rise.py; the pelvis follows them)
         _, tracks, poses = height(root_xz, tracks, poses, roll=True)
     planned, _, tracks, poses = build(root_xz, tracks, poses)
-    cleared = clear_swings(tracks, poses, t, _outlines(body, legs, planned, poses))
-    poses = {s: poses[s] if cleared[s] is tracks[s] else cleared[s].evaluate(t) for s in cleared}
-    tracks = cleared
+    def clear(tracks, poses, planned):
+        """The swings that pass close to the planted foot bowed around it as ``planned``'s legs place
+        the swinging foot (generators.walk.swing_paths), their poses, and whether any changed."""
+        cleared = clear_swings(tracks, poses, t, _outlines(body, legs, planned, poses))
+        changed = any(cleared[s] is not tracks[s] for s in cleared)
+        return cleared, {s: poses[s] if cleared[s] is tracks[s] else cleared[s].evaluate(t) for s in cleared}, changed
+
+    tracks, poses, _ = clear(tracks, poses, planned)
     hangs = {s: tracks[s].hangs() for s in tracks}
     planned, (com, zmp), tracks, poses = build(root_xz, tracks, poses, tune=True)
     if any(not np.array_equal(tracks[s].hangs(), hangs[s]) for s in tracks):
         # swings that fell back to swinging as before (_tune_lift: their hanging foot needed too much
         # knee) have another outline under the pelvis: they are kept clear of the planted foot again
-        cleared = clear_swings(tracks, poses, t, _outlines(body, legs, planned, poses))
-        if any(cleared[s] is not tracks[s] for s in cleared):
-            poses = {s: poses[s] if cleared[s] is tracks[s] else cleared[s].evaluate(t) for s in cleared}
-            planned, (com, zmp), tracks, poses = build(root_xz, cleared, poses, tune=True)
+        cleared, cleared_poses, changed = clear(tracks, poses, planned)
+        if changed:
+            planned, (com, zmp), tracks, poses = build(root_xz, cleared, cleared_poses, tune=True)
     # 2. dynamics filter: the multi-body ZMP's departure from the model's is fed back through the
     #    preview servo into the pelvis path (Kajita et al. 2003); the best pass is kept. Its
     #    pose is the clip: the sampled upper body, and the legs solved on every frame (the
@@ -781,13 +785,14 @@ def _bounced(env, bounce: float, step_frames: float) -> np.ndarray:
     (the dips of double support), ``env − (1 − b)(env − low)``; above 1 pushed away from the highest
     (the peaks over the stance leg), ``env − (b − 1)(high − env)``. The smooth curve under it
     (:func:`_root_height`) rounds what this leaves."""
+    from generators.footsteps import running_max
+
     if bounce == 1.0:
         return env
     w = 2 * max(int(round(0.5 * step_frames)), 1) + 1
-    win = np.lib.stride_tricks.sliding_window_view(np.pad(env, w // 2, mode="edge"), w)
     if bounce < 1.0:
-        return env - (1.0 - bounce) * (env - win.min(axis=1))
-    return env - (bounce - 1.0) * (win.max(axis=1) - env)
+        return env - (1.0 - bounce) * (env + running_max(-env, w))
+    return env - (bounce - 1.0) * (running_max(env, w) - env)
 
 
 # ---------------------------------------------------------------------- swing tuning
