@@ -47,6 +47,8 @@ from humanoid import compiled, quat
 from humanoid.geometry import support_polygon
 from humanoid.skeleton import Skeleton
 
+from .kernels_numpy import _clip01, _smooth5  # (the foot track's own ramps: the kernel tier's numpy twin)
+
 __all__ = ["FootModel", "Stance", "FootTrack", "foot_model", "FootPose", "lift_bumps", "side_bump", "place_outline", "foot_yaw"]
 
 FOOT_FLAT_AT = 0.08 / 0.60  # of the stance
@@ -61,12 +63,6 @@ HEEL_OFF_AT = 0.40 / 0.60
 # Lift bumps τᵃ(1−τ)ᵇ, normalised to peak at 1, with zero height, slope and curvature at both ends:
 # the early one peaks at τ = 0.3, the mid-swing one at τ = 5/9 (the foot track's kernel takes these exponents).
 _BUMPS = ((3, 7), (5, 4))
-
-
-def _smooth5(x):
-    """``10 x³ − 15 x⁴ + 6 x⁵`` of ``x`` clipped to [0, 1]: 0 to 1 with zero slope and curvature at both ends."""
-    x = np.clip(x, 0.0, 1.0)
-    return x * x * x * (10.0 - 15.0 * x + 6.0 * x * x)
 
 
 def _bump(tau, a: int, b: int):
@@ -364,18 +360,16 @@ class FootTrack:
             self.toe_off_pitch, _STEP_UP, roll_shape=tb["roll_shape"], lowest_pitch=_TOE_ROOM - m.toe_dorsiflexion,
         )
         hang = np.zeros(t.size)
-        if in_swing.any():  # a level swing's foot hanging toe-down, its toes held up (module docstring)
-            sw = np.flatnonzero(in_swing)
-            k = np.searchsorted(tb["on"], t[sw], side="right") - 1
-            level = np.abs(tb["anchor"][k + 1, 1] - tb["anchor"][k, 1]) <= _STEP_UP
-            sw, k, tau = sw[level], k[level], phase[sw[level]]
-            hang[sw] = self.hangs()[k]
-            down = hang[sw] * _SWING_PITCH * _bump(tau, *_SWING_PITCH_BUMP)
-            pitch[sw] -= down
-            toe_pitch[sw] += _SWING_TOES * _smooth5((tau - 0.1) / 0.25) * (1.0 - _smooth5((tau - 0.75) / 0.22)) - down
+        sw = np.flatnonzero(in_swing)
+        k = np.searchsorted(tb["on"], t[sw], side="right") - 1  # each swing frame's swing
+        level = np.abs(tb["anchor"][k + 1, 1] - tb["anchor"][k, 1]) <= _STEP_UP
+        if level.any():  # a level swing's foot hanging toe-down, its toes held up (module docstring)
+            fl, tau = sw[level], phase[sw[level]]
+            hang[fl] = self.hangs()[k[level]]
+            down = hang[fl] * _SWING_PITCH * _bump(tau, *_SWING_PITCH_BUMP)
+            pitch[fl] -= down
+            toe_pitch[fl] += _SWING_TOES * _smooth5(_clip01((tau - 0.1) / 0.25)) * (1.0 - _smooth5(_clip01((tau - 0.75) / 0.22))) - down
         if self.lateral is not None:  # the swings' sideways bows (zero value, slope and curvature at both ends)
-            sw = in_swing
-            k = np.searchsorted(tb["on"], t[sw], side="right") - 1
             pos[np.ix_(sw, [0, 2])] += self.lateral[k] * side_bump(phase[sw])[:, None]
         foot_rot = quat.mul(_ry(heading), _rx(-pitch))
         toe_rot = _rx(pitch - toe_pitch)  # local rotation of the toe joint relative to the rear foot
