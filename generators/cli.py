@@ -207,16 +207,17 @@ def _info(args) -> int:
 
 # ---------------------------------------------------------------------- seeing the motion: check, preview, plot
 def _gravity_arg(text: str) -> float:
-    """``--gravity``: m/s², a finite number within 0.01–1000 (as a file may say: humanoid.usd)."""
-    import math
+    """``--gravity``: m/s², as a file may say it (humanoid.limits.checked_gravity)."""
+    from humanoid.limits import checked_gravity
 
     try:
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected m/s² (9.81 on Earth, 1.62 on the Moon), got {text!r}") from None
-    if not (math.isfinite(value) and 0.01 <= value <= 1000.0):
-        raise argparse.ArgumentTypeError(f"must be within 0.01–1000 m/s², got {text!r}")
-    return value
+    try:
+        return checked_gravity(value, "the gravity")
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def _units_arg(text: str):

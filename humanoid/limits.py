@@ -17,6 +17,7 @@ humanoid.limits.LimitError: --steps is 1e+09; the limit is 10000 (85 minutes of 
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 
 from .errors import HumanoidError
@@ -27,6 +28,8 @@ __all__ = [
     "at_most",
     "shown",
     "check_clip",
+    "checked_gravity",
+    "GRAVITY_RANGE",
     "MAX_JSON_BYTES",
     "MAX_BVH_BYTES",
     "MAX_USD_BYTES",
@@ -125,6 +128,28 @@ MAX_LAYERS = Limit(1000, "a character and its props come in tens of layers")
 MAX_METRES_PER_UNIT = Limit(1000.0, "a kilometre; files come in millimetres, centimetres, inches, metres or CMU's 0.056 m")
 MAX_UNITS_PER_METRE = Limit(1e6, "a unit of a micrometre; files come in millimetres, centimetres, inches, metres or "
                                  "CMU's 0.056 m")
+
+
+#: m/s²: the gravity a file may say its motion was made under, or a check be asked to measure
+#: under (the walk's own envelope is narrower: 1–12, generators.footsteps.GRAVITY_RANGE)
+GRAVITY_RANGE = (0.01, 1000.0)
+
+
+def checked_gravity(g, where: str = "gravity") -> float:
+    """``g`` as a float within :data:`GRAVITY_RANGE`; ValueError naming ``where`` otherwise.
+
+    >>> checked_gravity(-1.0, "--gravity")
+    Traceback (most recent call last):
+    ...
+    ValueError: --gravity is -1 m/s²; it must be within 0.01–1000
+    """
+    if isinstance(g, bool) or not isinstance(g, numbers.Real) or not math.isfinite(g):
+        raise ValueError(f"{where} must be a finite number of m/s², got {shown(repr(g))}")
+    v = float(g)
+    lo, hi = GRAVITY_RANGE
+    if not lo <= v <= hi:
+        raise ValueError(f"{where} is {v:g} m/s²; it must be within {lo:g}–{hi:g}")
+    return v
 
 
 def shown(value) -> str:

@@ -82,7 +82,7 @@ from .atomic import replacing
 from .errors import FileFormatError
 from .files import check_input
 from .limits import (MAX_CLIP_SAMPLES, MAX_COORDINATE, MAX_DEPTH, MAX_DURATION, MAX_FPS, MAX_FRAME_TIME, MAX_JOINTS,
-                     MAX_LAYERS, MAX_METRES_PER_UNIT, MAX_UNITS_PER_METRE, MAX_USD_BYTES, at_most, shown)
+                     MAX_LAYERS, MAX_METRES_PER_UNIT, MAX_UNITS_PER_METRE, MAX_USD_BYTES, at_most, checked_gravity, shown)
 from .motion import Clip, sample_at_keys
 from .skeleton import Site, Skeleton
 
@@ -583,7 +583,7 @@ def _save_atomic(author, target: Path, ext: str) -> None:
 def _write(path, skeleton, codes, root_translation, local_rot, fps, *, up_axis, meters_per_unit, skin, extras,
            root_name, rig_data, gravity=None) -> Path:
     target, ext = _check_path(path)
-    gravity = _gravity(gravity)
+    gravity = None if gravity is None else checked_gravity(gravity)
     frame = _Frame(up_axis, meters_per_unit)
     if not isinstance(root_name, str) or not root_name.isidentifier() or not root_name.isascii():
         raise ValueError(f"root_name must be a valid USD prim name (an ASCII identifier), got {root_name!r}")
@@ -703,21 +703,6 @@ def write_usd_keys(
 
 #: the layer's customLayerData key holding the gravity a motion was made under (m/s²)
 GRAVITY_KEY = "humanoid:gravity"
-_GRAVITY_RANGE = (0.01, 1000.0)  # m/s²: what a file may say (the walk's own envelope is narrower: 1–12)
-
-
-def _gravity(g, where: str = "gravity"):
-    """``g`` as a float within :data:`_GRAVITY_RANGE` (None stays None); ValueError otherwise."""
-    if g is None:
-        return None
-    if isinstance(g, bool) or not isinstance(g, (int, float, np.integer, np.floating)) or not np.isfinite(g):
-        raise ValueError(f"{where} must be a finite number of m/s², got {shown(repr(g))}")
-    lo, hi = _GRAVITY_RANGE
-    if not lo <= float(g) <= hi:
-        raise ValueError(f"{where} is {float(g):g} m/s²; it must be within {lo:g}–{hi:g}")
-    return float(g)
-
-
 # ====================================================================== reading
 def _open_stage(path):
     """The composed stage of a USD file, checked first: the file and every layer it names
@@ -1046,7 +1031,7 @@ def _read_gravity(stage, path: str) -> dict:
     if g is None:
         return {}
     try:
-        return {"gravity": _gravity(g, f"{shown(path)}: customLayerData {GRAVITY_KEY}")}
+        return {"gravity": checked_gravity(g, f"{shown(path)}: customLayerData {GRAVITY_KEY}")}
     except ValueError as e:
         raise FileFormatError(str(e)) from None
 
