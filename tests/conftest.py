@@ -20,3 +20,26 @@ def cmu_bvh():
     if not CMU.exists():
         pytest.skip(f"{CMU} is not available")
     return CMU
+
+
+@pytest.fixture(scope="session")
+def exported_walk(tmp_path_factory):
+    """``exported_walk(**walk_keywords)``: a walk (``humanoid.walk``) written to a .usda file and
+    read back, as ``dict(r=result, clip=the clip read back, cycle=its gait cycle by the walk's
+    contacts, ev={event: value} of humanoid.cycle_events)``; each walk made once per session."""
+    import humanoid
+    from humanoid import cycle, cycle_events
+    from humanoid.files import read_clip
+
+    made = {}
+
+    def get(**kw) -> dict:
+        key = tuple(sorted(kw.items()))
+        if key not in made:
+            r = humanoid.walk(**kw)
+            clip = read_clip(r.write(tmp_path_factory.mktemp("walk") / "walk.usda", skin=False))
+            c = cycle.clip_cycle(clip, schedule=r.contacts)
+            made[key] = dict(r=r, clip=clip, cycle=c, ev={k: v for k, (v, _) in cycle_events.cycle_events(c).items()})
+        return made[key]
+
+    return get

@@ -25,8 +25,7 @@ from scipy.spatial.transform import Rotation
 import humanoid
 from generators.walk import heel_rise
 from generators.walk.generate import WalkOptions
-from humanoid import cycle, cycle_events, quat
-from humanoid.files import read_clip
+from humanoid import cycle_events, quat
 from humanoid.posed import PosedClip
 
 A_THIGH, B_SHANK = 0.43, 0.425
@@ -123,14 +122,8 @@ def _legs(sk):
 
 
 @pytest.fixture(scope="module")
-def measured(tmp_path_factory):
-    tmp = tmp_path_factory.mktemp("heel")
-    out = {}
-    for name, kw in WALKS.items():
-        r = humanoid.walk(**kw)
-        clip = read_clip(r.write(tmp / f"{name}.usda"))
-        out[name] = dict(r=r, clip=clip, ev={k: v for k, (v, _) in cycle_events.cycle_events(cycle.clip_cycle(clip, schedule=r.contacts)).items()})
-    return out
+def measured(exported_walk):
+    return {name: exported_walk(**kw) for name, kw in WALKS.items()}
 
 
 @pytest.mark.parametrize("name", list(WALKS))

@@ -14,8 +14,7 @@ import pytest
 
 import humanoid
 from generators.walk import generate as G
-from humanoid import cycle, cycle_events, quat
-from humanoid.files import read_clip
+from humanoid import quat
 from humanoid.posed import PosedClip
 
 WALKS = {
@@ -28,15 +27,8 @@ WALKS = {
 
 
 @pytest.fixture(scope="module")
-def walked(tmp_path_factory):
-    tmp = tmp_path_factory.mktemp("swing")
-    out = {}
-    for name, kw in WALKS.items():
-        r = humanoid.walk(**kw)
-        clip = read_clip(r.write(tmp / f"{name}.usda", skin=False))
-        c = cycle.clip_cycle(clip, schedule=r.contacts)
-        out[name] = dict(r=r, clip=clip, cycle=c, ev={k: v for k, (v, _) in cycle_events.cycle_events(c).items()})
-    return out
+def walked(exported_walk):
+    return {name: exported_walk(**kw) for name, kw in WALKS.items()}
 
 
 @pytest.mark.parametrize("name", list(WALKS))

@@ -412,9 +412,10 @@ def _foot_pose_by_definition(track, t):
     # over a level swing the foot hangs toe-down by the swing's hang × 20° × τ³(1 − τ)⁴ / its peak (at 3/7),
     # and the toes are held up by 12° from 10 % to 35 % of it until 75 %, down by 97 % (smootherstep ramps)
     ks = k[in_swing]
-    level = np.abs(tb["anchor"][ks + 1, 1] - tb["anchor"][ks, 1]) <= _STEP_UP
+    lv = np.zeros(T, bool)  # (the frames of level swings)
+    lv[in_swing] = np.abs(tb["anchor"][ks + 1, 1] - tb["anchor"][ks, 1]) <= _STEP_UP
     hang = np.zeros(T)
-    hang[in_swing] = np.where(level, track.hangs()[ks], 0.0)
+    hang[lv] = track.hangs()[k[lv]]
     tau = np.nan_to_num(phase)
     peak = (3 / 7) ** 3 * (4 / 7) ** 4
     down = hang * np.radians(20.0) * tau**3 * (1 - tau) ** 4 / peak
@@ -423,8 +424,6 @@ def _foot_pose_by_definition(track, t):
         x = np.clip(x, 0, 1)
         return 10 * x**3 - 15 * x**4 + 6 * x**5
 
-    lv = np.zeros(T, bool)
-    lv[in_swing] = level
     pitch = pitch - down
     toe_pitch = toe_pitch - down + np.where(lv, np.radians(12.0) * ramp((tau - 0.1) / 0.25) * (1 - ramp((tau - 0.75) / 0.22)), 0.0)
     return FootPose(pos, quat.mul(_ry(heading), _rx(-pitch)), _rx(pitch - toe_pitch), pitch, in_swing, phase, hang)
