@@ -47,8 +47,6 @@ from humanoid import compiled, quat
 from humanoid.geometry import support_polygon
 from humanoid.skeleton import Skeleton
 
-from .kernels_numpy import _clip01, _smooth5  # (the foot track's own ramps: the kernel tier's numpy twin)
-
 __all__ = ["FootModel", "Stance", "FootTrack", "foot_model", "FootPose", "lift_bumps", "side_bump", "place_outline", "foot_yaw"]
 
 FOOT_FLAT_AT = 0.08 / 0.60  # of the stance
@@ -63,6 +61,13 @@ HEEL_OFF_AT = 0.40 / 0.60
 # Lift bumps τᵃ(1−τ)ᵇ, normalised to peak at 1, with zero height, slope and curvature at both ends:
 # the early one peaks at τ = 0.3, the mid-swing one at τ = 5/9 (the foot track's kernel takes these exponents).
 _BUMPS = ((3, 7), (5, 4))
+
+
+def _smooth5(x):
+    """``10 x³ − 15 x⁴ + 6 x⁵`` of ``x`` clipped to [0, 1]: 0 to 1 with zero slope and curvature at both ends
+    (the kernels' ``_smooth5`` of a clipped ``x``; theirs are the kernel tiers' own)."""
+    x = np.clip(x, 0.0, 1.0)
+    return x * x * x * (10.0 - 15.0 * x + 6.0 * x * x)
 
 
 def _bump(tau, a: int, b: int):
@@ -368,7 +373,7 @@ class FootTrack:
             hang[fl] = self.hangs()[k[level]]
             down = hang[fl] * _SWING_PITCH * _bump(tau, *_SWING_PITCH_BUMP)
             pitch[fl] -= down
-            toe_pitch[fl] += _SWING_TOES * _smooth5(_clip01((tau - 0.1) / 0.25)) * (1.0 - _smooth5(_clip01((tau - 0.75) / 0.22))) - down
+            toe_pitch[fl] += _SWING_TOES * _smooth5((tau - 0.1) / 0.25) * (1.0 - _smooth5((tau - 0.75) / 0.22)) - down
         if self.lateral is not None:  # the swings' sideways bows (zero value, slope and curvature at both ends)
             pos[np.ix_(sw, [0, 2])] += self.lateral[k] * side_bump(phase[sw])[:, None]
         foot_rot = quat.mul(_ry(heading), _rx(-pitch))
