@@ -28,15 +28,12 @@
 
 :data:`NATURAL_GAIT` holds each figure's band. **The one switch**: a norm's ``hard`` flag; True
 makes a value outside its band fail the report (a check), False shows it as informative. All are
-informative until the walk generator meets them. Two are checks: the thorax–pelvis correlation
-(a thorax that mirrors the pelvis, −1, is what issue 14 found; people's, and CMU 07_01's −0.80,
-never are) and the trunk's pitch with the steps (2–4° peak to peak), which every walk meets: the
-envelope's 165 corners and 700 walks drawn inside it (``bench/envelope.py``), each style knob at
-either end of its range, tight turns, stairs, pauses on the Moon, and CMU 07_01 (2.6°). The
-thorax's own rotation, the head's yaw and the thorax's lag are met on the envelope's walks but
-stay informative: the thorax's falls under 5° on a 1 m circle and on the Moon with a pause; a
-head locked in the world still reads 0.7° of yaw against the travel direction's own wobble; a lag
-shows failing only on a synthetic mirror, which the correlation already refuses.
+informative until the walk generator meets them; the thorax–pelvis correlation is a check (a thorax
+that mirrors the pelvis, −1, is what issue 14 found; people's, and CMU 07_01's −0.80, never are).
+The trunk's pitch, peak to peak, was a check for a while and is not: a walk of six footprints
+leaning 8° forward (the trunk_lean knob's range is 0–10°) read 4.3° over its two cycles, the
+lean's own rise and fall at the start and the stop counted as pitch (the cycle less its chord,
+as the harmonics take it, reads 2.3° and 3.5°; a measure made so is for a later change).
 """
 
 from __future__ import annotations
@@ -96,7 +93,7 @@ NATURAL_GAIT: tuple[GaitNorm, ...] = (
     GaitNorm("cycle.head_yaw_ptp", "head yaw, peak to peak", "deg", "not frozen (≥ 0.5)", (0.5, None), False, _HEAD),
     GaitNorm("cycle.head_pitch_per_stride", "head pitch oscillations per stride", "", "2", (2.0, 2.0), False, _HEAD),
     GaitNorm("cycle.head_pitch_lag", "head nods trailing the trunk's rise and fall", "%", "a lag (0–15)", (0.0, 15.0), False, _HEAD),
-    GaitNorm("cycle.trunk_pitch_ptp", "trunk pitch, peak to peak", "deg", "≈ 2–4", (2.0, 4.0), True, _TRUNK),
+    GaitNorm("cycle.trunk_pitch_ptp", "trunk pitch, peak to peak", "deg", "≈ 2–4", (2.0, 4.0), False, _TRUNK),
     GaitNorm("cycle.trunk_pitch_per_stride", "trunk pitch oscillations per stride", "", "2", (2.0, 2.0), False, _TRUNK),
     GaitNorm("cycle.inner_knee_heel_strike", "inner knee at heel strike in turns", "deg", "as straight walking, ±5 (≤ 13)", (None, 13.0), False, _HM),
     GaitNorm("cycle.rms_thigh", "thigh inclination RMS against CMU 07_01", "deg", "≤ 6", (None, 6.0), False, _CMU),

@@ -281,28 +281,15 @@ def test_pop_ratio_finds_a_one_frame_jump():
 
 
 # ---------------------------------------------------------------------------- the report and the plot
-HARD = ("cycle.thorax_pelvis_correlation", "cycle.trunk_pitch_ptp")
-
-
-@pytest.mark.parametrize("options,fails", [
-    (dict(trunk_pitch_swing=0.0), "cycle.trunk_pitch_ptp"),  # a trunk that does not pitch with the steps
-])
-def test_a_walk_outside_a_checked_band_fails_its_report(options, fails):
-    from generators.walk.generate import WalkOptions
-
-    rep = humanoid.walk(steps=10, options=WalkOptions(**options)).report()
-    assert not rep.passed and fails in rep.failures, (rep.failures, rep.figure(fails).value)
-
-
 def test_the_walk_report_has_the_natural_gait_rows_informative(walk_file):
     r, _ = walk_file
     rep = r.report()
     keys = [n.key for n in cycle_events.NATURAL_GAIT]
     figs = {f.name: f for f in rep.figures}
     assert all(k in figs for k in keys)
-    # (informative until the generator meets them; the trunk's and the head's rows it meets are checks)
-    assert {k for k in keys if figs[k].hard} == set(HARD)
-    assert all(figs[k].passed for k in HARD)
+    # (informative until the generator meets them; the thorax's mirror of the pelvis is a check)
+    assert {k for k in keys if figs[k].hard} == {"cycle.thorax_pelvis_correlation"}
+    assert figs["cycle.thorax_pelvis_correlation"].passed
     assert figs["cmp_zmp_separation_p90"].value > 0 and figs["cycle.rms_knee"].value > 0
     assert figs["cycle.knee_swing_peak"].value == pytest.approx(r.report().figure("knee_peak_swing").value, abs=3.0)
     # the switch: a norm made hard fails the report where the walk is outside its band

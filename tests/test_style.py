@@ -55,6 +55,17 @@ def test_every_check_holds_at_each_end_of_each_range(walk, knob, end, tmp_path):
     assert sv.report.passed, sv.report.failures
 
 
+def test_a_short_footprint_walk_leaning_forward_passes(tmp_path):
+    # (six footprints at trunk_lean 8°: the lean's rise and fall at the start and the stop read
+    # 4.3° of trunk pitch peak to peak over its two cycles, which failed the walk while that row
+    # was a check)
+    doc = tmp_path / "lean.json"
+    doc.write_text(json.dumps(_footprint_doc(bounce=0.7, trunk_lean=8.0)))
+    for bounce in (None, 1.2):
+        r = humanoid.walk(footprints=str(doc), bounce=bounce)
+        assert r.report().passed, r.report().failures
+
+
 @pytest.mark.parametrize("end", [0, 1], ids=["all-lo", "all-hi"])
 def test_every_check_holds_with_every_knob_at_one_end(end, tmp_path):
     for walk in ("straight", "arc", "moon"):
